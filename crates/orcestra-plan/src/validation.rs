@@ -1,0 +1,246 @@
+//! The validation report: every condition of the seed's eq. (4),
+//! `VALID(P) = placed(r) ∧ kind(k,e) ∧ grounded_τ({g_j}) ∧ finite({w_j}) ∧ feasible_e(P) ∧ ¬α`,
+//! each with pass/fail and typed reasons. Every condition is evaluated, not only the first
+//! failing one, so the operator sees everything that is wrong at once.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::{Embodiment, PlanKind};
+
+/// The conditions of eq. (4), in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Condition {
+    /// `placed(r)`: the robot exists in the scene, once.
+    Placed,
+    /// `kind(k, e)`: the plan kind suits the robot's embodiment.
+    Kind,
+    /// `grounded_τ`: every visual reference grounded with confidence ≥ τ.
+    Grounded,
+    /// `finite`: every waypoint coordinate is finite.
+    Finite,
+    /// `feasible_e`: realisable by this embodiment (reach, IK, limits, collisions, route, balance).
+    Feasible,
+    /// `¬α`: no contact requested.
+    NoContact,
+}
+
+impl Condition {
+    /// All conditions in report order.
+    pub const ALL: [Condition; 6] = [
+        Condition::Placed,
+        Condition::Kind,
+        Condition::Grounded,
+        Condition::Finite,
+        Condition::Feasible,
+        Condition::NoContact,
+    ];
+}
+
+/// Outcome of one condition.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ConditionResult {
+    /// Which condition.
+    pub condition: Condition,
+    /// Whether it holds.
+    pub passed: bool,
+    /// Why not (empty when passed). `skipped` when an earlier failure makes it undecidable.
+    #[serde(default)]
+    pub reasons: Vec<RejectionReason>,
+}
+
+/// A typed reason for rejecting a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "reason", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RejectionReason {
+    /// No robot with this id in the scene.
+    NotPlaced {
+        /// The id.
+        robot_id: String,
+    },
+    /// The scene has this robot id more than once.
+    DuplicateRobotId {
+        /// The id.
+        robot_id: String,
+    },
+    /// The plan kind does not suit the robot.
+    KindMismatch {
+        /// Plan kind.
+        plan_kind: PlanKind,
+        /// Robot's embodiment.
+        embodiment: Embodiment,
+    },
+    /// A language plan without any grounding or known object.
+    NoGroundings,
+    /// A waypoint refers to a grounding id the response does not have.
+    MissingGrounding {
+        /// Waypoint index.
+        index: usize,
+        /// The id it names.
+        grounding_id: String,
+    },
+    /// A waypoint names an object label the scene does not have.
+    UnknownObject {
+        /// Waypoint index.
+        index: usize,
+        /// The label.
+        label: String,
+    },
+    /// A grounding's confidence is below τ.
+    LowConfidence {
+        /// Its label.
+        label: String,
+        /// κ.
+        kappa: f64,
+        /// τ.
+        tau: f64,
+    },
+    /// A grounding is malformed (confidence outside [0, 1], degenerate or non-finite box).
+    InvalidGrounding {
+        /// Its id.
+        grounding_id: String,
+        /// What is wrong.
+        detail: String,
+    },
+    /// The image reference could not be lifted to 3-D (no camera, ray misses the floor).
+    NotGrounded {
+        /// Grounding id.
+        grounding_id: String,
+        /// Why.
+        detail: String,
+    },
+    /// The plan has no waypoints.
+    EmptyPlan,
+    /// A waypoint has a NaN or infinite coordinate.
+    NonFinite {
+        /// Waypoint index.
+        index: usize,
+    },
+    /// A target lies outside the robot's workspace.
+    Unreachable {
+        /// Waypoint index.
+        index: usize,
+        /// Distance outside the workspace, m.
+        distance: f64,
+    },
+    /// IK found no solution for a waypoint or a path sample.
+    IkFailed {
+        /// Waypoint index (the segment's target for path samples).
+        index: usize,
+        /// Solver message.
+        detail: String,
+    },
+    /// The pre-solved path jumps in joint space (branch flip, singularity).
+    Discontinuity {
+        /// Path sample.
+        sample: usize,
+        /// Joint name.
+        joint: String,
+        /// Jump, rad.
+        jump: f64,
+    },
+    /// A joint would leave its limits.
+    JointLimit {
+        /// Joint name.
+        joint: String,
+        /// Value, rad.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// The robot would collide with the scene or itself.
+    Collision {
+        /// Path sample (time-ordered) where it first happens.
+        sample: usize,
+        /// Robot link.
+        link: String,
+        /// What it hits: another link, a table id or an object label.
+        with: String,
+    },
+    /// A target lies inside an obstacle (a table, an object).
+    InsideObstacle {
+        /// Waypoint index.
+        index: usize,
+        /// The obstacle.
+        obstacle: String,
+    },
+    /// The mobile base's footprint would hit an obstacle along the route.
+    RouteBlocked {
+        /// Route segment index (from point `segment` to `segment + 1`; 0 starts at the base).
+        segment: usize,
+        /// The obstacle.
+        obstacle: String,
+        /// Where, world `[x, y]`.
+        at: [f64; 2],
+    },
+    /// A route point lies off the usable floor area.
+    OffFloor {
+        /// Waypoint index.
+        index: usize,
+    },
+    /// The humanoid would lose balance (centre of mass outside the support polygon).
+    Unbalanced {
+        /// Waypoint index.
+        index: usize,
+        /// Distance of the projected CoM outside the support polygon, m.
+        margin: f64,
+    },
+    /// The plan asks for contact (α = true).
+    ContactRequested,
+    /// Not evaluated because an earlier condition makes it undecidable (e.g. no robot).
+    Skipped {
+        /// Why.
+        because: String,
+    },
+}
+
+/// The full report of [`Condition::ALL`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationReport {
+    /// Format version, [`ValidationReport::SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Conjunction of all conditions.
+    pub valid: bool,
+    /// τ used for `grounded`.
+    pub tau: f64,
+    /// Every condition with its outcome, in [`Condition::ALL`] order.
+    pub conditions: Vec<ConditionResult>,
+}
+
+impl ValidationReport {
+    /// Current format version.
+    pub const SCHEMA_VERSION: u32 = 1;
+
+    /// Builds a report from per-condition reasons (a condition passes when it has none).
+    pub fn from_reasons(tau: f64, reasons: [(Condition, Vec<RejectionReason>); 6]) -> Self {
+        let conditions: Vec<ConditionResult> = reasons
+            .into_iter()
+            .map(|(condition, reasons)| ConditionResult {
+                condition,
+                passed: reasons.is_empty(),
+                reasons,
+            })
+            .collect();
+        ValidationReport {
+            schema_version: Self::SCHEMA_VERSION,
+            valid: conditions.iter().all(|c| c.passed),
+            tau,
+            conditions,
+        }
+    }
+
+    /// All reasons of failed conditions, in order.
+    pub fn reasons(&self) -> impl Iterator<Item = &RejectionReason> {
+        self.conditions.iter().flat_map(|c| c.reasons.iter())
+    }
+
+    /// The result of one condition.
+    pub fn condition(&self, condition: Condition) -> Option<&ConditionResult> {
+        self.conditions.iter().find(|c| c.condition == condition)
+    }
+}

@@ -1,0 +1,118 @@
+//! Project tasks (the cargo-xtask pattern; `cargo xtask ...` is an alias in
+//! `.cargo/config.toml`).
+//!
+//! - `cargo xtask test`: the whole test suite, exactly what `.ci/run` runs. Installs missing
+//!   Debian packages when run as root, points the tests at the vendor robot descriptions in
+//!   `../shared/robots`, and runs `cargo test --workspace --release` once.
+//! - `cargo xtask schemas`: regenerates `assets/schemas/*.schema.json` from the plan types.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, Result, bail};
+
+/// Debian packages the test suite needs, with the command that proves each is present.
+const DEBIAN_PACKAGES: &[(&str, &str)] = &[];
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("test") => test(&args[1..]),
+        Some("schemas") => schemas(),
+        _ => {
+            eprintln!("usage: cargo xtask <test [cargo test args..] | schemas>");
+            std::process::exit(2);
+        }
+    }
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace root")
+        .to_path_buf()
+}
+
+fn test(extra: &[String]) -> Result<()> {
+    let root = workspace_root();
+    install_debian_packages()?;
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(&root)
+        .args(["test", "--workspace", "--release"])
+        .args(extra);
+    if std::env::var_os("ORCESTRA_VENDOR_ROBOTS").is_none() {
+        let vendor = root.join("../shared/robots");
+        if vendor.is_dir() {
+            let vendor = vendor.canonicalize()?;
+            eprintln!("xtask: ORCESTRA_VENDOR_ROBOTS={}", vendor.display());
+            cmd.env("ORCESTRA_VENDOR_ROBOTS", vendor);
+        } else {
+            eprintln!(
+                "xtask: warning: no vendor robot descriptions at {} — tests that compare \
+                 against them fail under CI",
+                vendor.display()
+            );
+        }
+    }
+    let status = cmd.status().context("running cargo test")?;
+    if !status.success() {
+        bail!("cargo test failed ({status})");
+    }
+    Ok(())
+}
+
+/// Installs the Debian packages the tests need when some are missing and we are root.
+fn install_debian_packages() -> Result<()> {
+    let missing: Vec<&str> = DEBIAN_PACKAGES
+        .iter()
+        .filter(|(_, probe)| {
+            !Command::new("sh")
+                .args(["-c", probe])
+                .status()
+                .is_ok_and(|s| s.success())
+        })
+        .map(|(package, _)| *package)
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let is_root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
+    if !is_root {
+        eprintln!(
+            "xtask: missing Debian packages {missing:?}; not root, so not installing them \
+             (tests that need them will fail)"
+        );
+        return Ok(());
+    }
+    eprintln!("xtask: installing {missing:?}");
+    let apt = |args: &[&str]| -> Result<()> {
+        let status = Command::new("apt-get")
+            .args(args)
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .status()
+            .context("running apt-get")?;
+        if !status.success() {
+            bail!("apt-get {args:?} failed ({status})");
+        }
+        Ok(())
+    };
+    apt(&["update", "-q"])?;
+    let mut install = vec!["install", "-y", "-q", "--no-install-recommends"];
+    install.extend(&missing);
+    apt(&install)
+}
+
+fn schemas() -> Result<()> {
+    let dir = workspace_root().join("assets/schemas");
+    std::fs::create_dir_all(&dir)?;
+    for (name, schema) in orcestra_plan::schema::all_schemas() {
+        let path = dir.join(format!("{name}.schema.json"));
+        std::fs::write(&path, orcestra_plan::schema::schema_text(&schema))
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
