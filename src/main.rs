@@ -1,1 +1,79 @@
-fn main() {}
+//! `orcestra`: the command-line front end. A thin binary over the library crates: every
+//! command parses its input, calls a library function and prints the result.
+//!
+//! Exit codes: 0 ok, 1 task rejected or failed, 2 unusable input (stderr says what is wrong).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod args;
+mod commands;
+mod outcome;
+
+pub use outcome::{Failure, Outcome, ResultExt, bad_input};
+
+#[derive(Parser)]
+#[command(
+    name = "orcestra",
+    version,
+    about = "Program robot digital twins: teach, validate, preview and replay robot-relative episodes",
+    long_about = None
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Forward kinematics of a URDF link (pose in the URDF root frame).
+    Fk(commands::fk::Args),
+    /// Inverse kinematics of an arm: joint values that put the tip at a pose.
+    Ik(commands::ik::Args),
+    /// Teach an arm or mobile-base episode from waypoints: spline, IK pre-solve, save.
+    Teach(commands::teach::Args),
+    /// Check or show a saved episode.
+    Episode(commands::episode::Args),
+    /// Print the JSON Schemas of orcestra's file formats.
+    Schema(commands::schema::Args),
+    /// The main job: teach, save, reload, reposition and replay episodes in the default scene.
+    Demo(commands::demo::Args),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_env("ORCESTRA_LOG")
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result = match cli.command {
+        Command::Fk(args) => commands::fk::run(&args),
+        Command::Ik(args) => commands::ik::run(&args),
+        Command::Teach(args) => commands::teach::run(&args),
+        Command::Episode(args) => commands::episode::run(&args),
+        Command::Schema(args) => commands::schema::run(&args),
+        Command::Demo(args) => commands::demo::run(&args),
+    };
+    match result {
+        Ok(Outcome::Ok) => ExitCode::SUCCESS,
+        Ok(Outcome::Rejected) => ExitCode::from(1),
+        Err(failure) => {
+            eprintln!("orcestra: {:#}", failure.error);
+            ExitCode::from(failure.code)
+        }
+    }
+}

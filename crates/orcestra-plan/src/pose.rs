@@ -48,10 +48,14 @@ impl PoseJson {
         if (norm - 1.0).abs() > 1e-3 {
             return Err(PoseError::NotUnit(norm));
         }
-        Ok(Isometry3::from_parts(
-            Translation3::new(x, y, z),
-            UnitQuaternion::new_normalize(q),
-        ))
+        // A quaternion that is unit to rounding is kept bit for bit, so a saved pose
+        // reloads exactly; anything further off is normalised.
+        let rotation = if (norm - 1.0).abs() <= 8.0 * f64::EPSILON {
+            UnitQuaternion::new_unchecked(q)
+        } else {
+            UnitQuaternion::new_normalize(q)
+        };
+        Ok(Isometry3::from_parts(Translation3::new(x, y, z), rotation))
     }
 
     /// The JSON shape of an isometry.

@@ -61,6 +61,19 @@ impl Scene {
         self.robots.iter_mut().find(|r| r.id == id)
     }
 
+    /// Height a robot or object placed at world `(x, y)` stands on: the highest support
+    /// surface whose top face covers the point, else the floor. Returns the surface id too
+    /// (`None` for the floor).
+    pub fn support_at(&self, x: f64, y: f64) -> (f64, Option<&str>) {
+        self.surfaces
+            .iter()
+            .filter(|s| s.contains_xy(x, y))
+            .max_by(|a, b| a.height.total_cmp(&b.height))
+            .map_or((self.floor.height, None), |s| {
+                (s.height, Some(s.id.as_str()))
+            })
+    }
+
     /// Robot ids that occur more than once.
     pub fn duplicate_robot_ids(&self) -> Vec<String> {
         let mut seen = std::collections::BTreeSet::new();

@@ -190,3 +190,22 @@ fn report_is_valid_only_when_every_condition_passes() {
     assert!(!bad.condition(Condition::NoContact).unwrap().passed);
     assert!(bad.condition(Condition::Placed).unwrap().passed);
 }
+
+#[test]
+fn floats_round_trip_exactly() {
+    let mut episode = sample_episode();
+    episode.waypoints = EpisodeWaypoints::Tcp(vec![TcpWaypoint {
+        position: [1.9000000000000004, 0.1 + 0.2, -2.2250738585072014e-308],
+        orientation: None,
+    }]);
+    episode.q0 = vec![
+        std::f64::consts::PI,
+        1.0 / 3.0,
+        5e-324,
+        -0.0,
+        123456.789e-3,
+        0.7071067811865476,
+    ];
+    let back: Episode = from_json_str(&to_json_string(&episode).unwrap(), "<test>").unwrap();
+    assert_eq!(back, episode, "saved episodes must reload bit for bit");
+}

@@ -61,3 +61,19 @@ pub fn builtin_description(model: &RobotModel) -> Option<Result<RobotDescription
     let info = model_info(model)?;
     Some(parse_urdf_str(info.urdf, None, &PackagePath::new()))
 }
+
+/// A safe, non-singular start configuration of a built-in model (empty for the mobile base
+/// and custom URDFs): arms with the tool pointing down in front of the base, the G1 standing
+/// with its arms at its sides.
+pub fn home_configuration(model: &RobotModel) -> &'static [f64] {
+    use std::f64::consts::FRAC_PI_2 as HALF_PI;
+    const UR3_HOME: [f64; 6] = [0.0, -HALF_PI, HALF_PI, -HALF_PI, -HALF_PI, 0.0];
+    const KR600_HOME: [f64; 6] = [0.0, -HALF_PI, HALF_PI, 0.0, HALF_PI, 0.0];
+    const G1_HOME: [f64; 29] = [0.0; 29];
+    match model {
+        RobotModel::Ur3 => &UR3_HOME,
+        RobotModel::Kr600Fortec => &KR600_HOME,
+        RobotModel::G1 => &G1_HOME,
+        RobotModel::ScoutV2 | RobotModel::Custom { .. } => &[],
+    }
+}

@@ -1,0 +1,596 @@
+//! Smooth paths through taught waypoints, sampled by arc length.
+//!
+//! Position follows a centripetal Catmull-Rom spline (α = ½) through every control point:
+//! it interpolates each point exactly, is C1 at the points (tangent direction continuous),
+//! and, unlike the uniform variant, never forms cusps or self-intersections inside a segment.
+//! End conditions: a phantom point mirrored through each end point, so the curve leaves the
+//! first point along the chord to the second and arrives at the last point along the chord
+//! from the one before (a single segment is the straight line).
+//!
+//! For arm paths ([`TcpSpline`]) the start TCP pose (`FK(q0)`) is always the first control
+//! point, followed by the taught waypoints; one waypoint therefore gives the straight path
+//! from the start pose to it. Orientation is keyed only at control points that carry one (the
+//! start always does) and interpolated by slerp, linear in arc length, between consecutive
+//! keys; after the last key it is held. Position-only waypoints (the teach UI's usual case)
+//! therefore keep the start orientation unless a later waypoint sets one.
+//!
+//! Consecutive control points closer than [`DUPLICATE_TOLERANCE_M`] are merged (the first
+//! one is kept; a dropped duplicate only contributes its orientation when the kept point has
+//! none). Non-finite input is an error.
+//!
+//! Arc length is integrated with 5-point Gauss-Legendre quadrature over
+//! [`SUBINTERVALS_PER_SEGMENT`] sub-intervals per segment and inverted with safeguarded
+//! Newton steps, so samples are evenly spaced along the curve to well below a micrometre.
+
+use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+use thiserror::Error;
+
+/// Consecutive control points closer than this are merged, m.
+pub const DUPLICATE_TOLERANCE_M: f64 = 1e-6;
+/// Sub-intervals per spline segment in the arc-length table.
+pub const SUBINTERVALS_PER_SEGMENT: usize = 16;
+/// Most samples one call may ask for (guards against a typo such as a 1 nm spacing).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Gauss-Legendre nodes on [0, 1] and their weights (5 points, exact for degree 9).
+const GL_NODES: [f64; 5] = [
+    0.046_910_077_030_668_0,
+    0.230_765_344_947_158_45,
+    0.5,
+    0.769_234_655_052_841_6,
+    0.953_089_922_969_332,
+];
+const GL_WEIGHTS: [f64; 5] = [
+    0.118_463_442_528_094_54,
+    0.239_314_335_249_683_23,
+    0.284_444_444_444_444_45,
+    0.239_314_335_249_683_23,
+    0.118_463_442_528_094_54,
+];
+
+/// Why a spline could not be built or sampled.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SplineError {
+    /// No waypoints were given.
+    #[error("no waypoints given")]
+    NoWaypoints,
+    /// The start pose has a NaN or infinite component.
+    #[error("the start pose is not finite")]
+    NonFiniteStart,
+    /// A waypoint has a NaN or infinite component (index into the caller's waypoints).
+    #[error("waypoint {waypoint} is not finite")]
+    NonFinite {
+        /// Index of the offending waypoint.
+        waypoint: usize,
+    },
+    /// Every waypoint coincides with the first control point: nothing to move along.
+    #[error("all waypoints coincide with the first point: the path has zero length")]
+    ZeroLength,
+    /// Sample spacing not finite and positive.
+    #[error("sample spacing {0} m must be finite and positive")]
+    InvalidSpacing(f64),
+    /// Fewer than two samples asked for.
+    #[error("sample count {0} must be at least 2")]
+    InvalidCount(usize),
+    /// More samples than [`MAX_SAMPLES`].
+    #[error("{requested} samples exceed the limit of {limit}")]
+    TooManySamples {
+        /// Samples the request implies.
+        requested: usize,
+        /// [`MAX_SAMPLES`].
+        limit: usize,
+    },
+}
+
+/// A taught TCP target in the arm's base frame: a position, and an orientation when the
+/// operator set one (`None`: follow the interpolated/held orientation, see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TcpWaypoint {
+    /// TCP position in the base frame, m.
+    pub position: Point3<f64>,
+    /// TCP orientation in the base frame, when taught.
+    pub orientation: Option<UnitQuaternion<f64>>,
+}
+
+impl TcpWaypoint {
+    /// A position-only waypoint.
+    pub fn position(position: Point3<f64>) -> Self {
+        Self {
+            position,
+            orientation: None,
+        }
+    }
+
+    /// A full-pose waypoint from `base_from_tcp`.
+    pub fn pose(base_from_tcp: &Isometry3<f64>) -> Self {
+        Self {
+            position: Point3::from(base_from_tcp.translation.vector),
+            orientation: Some(base_from_tcp.rotation),
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        self.position.iter().all(|v| v.is_finite())
+            && self
+                .orientation
+                .is_none_or(|q| q.coords.iter().all(|v| v.is_finite()))
+    }
+}
+
+/// One arc-length sample of a [`TcpSpline`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSample {
+    /// Arc length from the start of the path, m.
+    pub s: f64,
+    /// TCP pose at `s`.
+    pub base_from_tcp: Isometry3<f64>,
+}
+
+/// One cubic segment `p(u) = ((a·u + b)·u + c)·u + d`, `u ∈ [0, 1]`.
+#[derive(Debug, Clone, Copy)]
+struct Cubic {
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    c: Vector3<f64>,
+    d: Vector3<f64>,
+}
+
+impl Cubic {
+    fn point(&self, u: f64) -> Vector3<f64> {
+        ((self.a * u + self.b) * u + self.c) * u + self.d
+    }
+
+    fn derivative(&self, u: f64) -> Vector3<f64> {
+        (self.a * (3.0 * u) + self.b * 2.0) * u + self.c
+    }
+
+    fn speed(&self, u: f64) -> f64 {
+        self.derivative(u).norm()
+    }
+
+    /// Arc length between `u0` and `u1` (5-point Gauss-Legendre).
+    fn length(&self, u0: f64, u1: f64) -> f64 {
+        let h = u1 - u0;
+        GL_NODES
+            .iter()
+            .zip(GL_WEIGHTS)
+            .map(|(x, w)| w * self.speed(u0 + h * x))
+            .sum::<f64>()
+            * h
+    }
+
+    /// Centripetal Catmull-Rom segment from `p1` to `p2`, in Hermite form.
+    fn catmull_rom(
+        p0: &Vector3<f64>,
+        p1: &Vector3<f64>,
+        p2: &Vector3<f64>,
+        p3: &Vector3<f64>,
+    ) -> Self {
+        let dt0 = (p1 - p0).norm().sqrt();
+        let dt1 = (p2 - p1).norm().sqrt();
+        let dt2 = (p3 - p2).norm().sqrt();
+        let m1 = ((p1 - p0) / dt0 - (p2 - p0) / (dt0 + dt1) + (p2 - p1) / dt1) * dt1;
+        let m2 = ((p2 - p1) / dt1 - (p3 - p1) / (dt1 + dt2) + (p3 - p2) / dt2) * dt1;
+        Self {
+            a: (p1 - p2) * 2.0 + m1 + m2,
+            b: (p2 - p1) * 3.0 - m1 * 2.0 - m2,
+            c: m1,
+            d: *p1,
+        }
+    }
+}
+
+/// A centripetal Catmull-Rom curve through distinct points, with an arc-length table.
+/// The building block of [`TcpSpline`] and [`FloorSpline`].
+#[derive(Debug, Clone)]
+pub struct CentripetalCurve {
+    points: Vec<Point3<f64>>,
+    segments: Vec<Cubic>,
+    /// Cumulative arc length at every sub-interval boundary.
+    table: Vec<f64>,
+    /// Arc length at every control point.
+    control_s: Vec<f64>,
+}
+
+impl CentripetalCurve {
+    /// Builds the curve through `points`, merging consecutive duplicates. Returns the curve
+    /// and, for each of its control points, the index of the input point it came from.
+    /// Errors: empty input, a non-finite point (`NonFinite` with its input index), or fewer
+    /// than two distinct points (`ZeroLength`).
+    pub fn new(points: &[Point3<f64>]) -> Result<(Self, Vec<usize>), SplineError> {
+        if points.is_empty() {
+            return Err(SplineError::NoWaypoints);
+        }
+        if let Some(i) = points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+            return Err(SplineError::NonFinite { waypoint: i });
+        }
+        let kept = distinct_indices(points);
+        let distinct: Vec<Point3<f64>> = kept.iter().map(|&i| points[i]).collect();
+        Ok((Self::from_distinct(distinct)?, kept))
+    }
+
+    /// Builds the curve from finite points with no consecutive duplicates.
+    fn from_distinct(points: Vec<Point3<f64>>) -> Result<Self, SplineError> {
+        let n = points.len();
+        if n < 2 {
+            return Err(SplineError::ZeroLength);
+        }
+        let v: Vec<Vector3<f64>> = points.iter().map(|p| p.coords).collect();
+        let before = v[0] * 2.0 - v[1];
+        let after = v[n - 1] * 2.0 - v[n - 2];
+        let segments: Vec<Cubic> = (0..n - 1)
+            .map(|i| {
+                let p0 = if i == 0 { before } else { v[i - 1] };
+                let p3 = if i + 2 < n { v[i + 2] } else { after };
+                Cubic::catmull_rom(&p0, &v[i], &v[i + 1], &p3)
+            })
+            .collect();
+        let k = SUBINTERVALS_PER_SEGMENT;
+        let mut table = Vec::with_capacity(segments.len() * k + 1);
+        let mut control_s = Vec::with_capacity(n);
+        let mut s = 0.0;
+        table.push(s);
+        control_s.push(s);
+        for seg in &segments {
+            for j in 0..k {
+                s += seg.length(j as f64 / k as f64, (j + 1) as f64 / k as f64);
+                table.push(s);
+            }
+            control_s.push(s);
+        }
+        Ok(Self {
+            points,
+            segments,
+            table,
+            control_s,
+        })
+    }
+
+    /// Total arc length, m.
+    pub fn length(&self) -> f64 {
+        self.control_s.last().copied().unwrap_or(0.0)
+    }
+
+    /// The (distinct) control points the curve passes through.
+    pub fn control_points(&self) -> &[Point3<f64>] {
+        &self.points
+    }
+
+    /// Arc length at each control point (first 0, last [`Self::length`]).
+    pub fn control_arc_length(&self) -> &[f64] {
+        &self.control_s
+    }
+
+    /// Index of the segment (between control points `i` and `i + 1`) containing arc length
+    /// `s` (clamped to the curve).
+    pub fn segment_at(&self, s: f64) -> usize {
+        self.locate(s).0
+    }
+
+    /// Position at arc length `s` (clamped to `[0, length]`).
+    pub fn position_at(&self, s: f64) -> Point3<f64> {
+        let (seg, u) = self.locate(s);
+        Point3::from(self.segments[seg].point(u))
+    }
+
+    /// Unit tangent (direction of travel) at arc length `s`.
+    pub fn tangent_at(&self, s: f64) -> Unit<Vector3<f64>> {
+        let (seg, u) = self.locate(s);
+        let d = self.segments[seg].derivative(u);
+        Unit::try_new(d, 1e-15).unwrap_or_else(|| {
+            let chord = self.points[seg + 1] - self.points[seg];
+            Unit::new_normalize(chord)
+        })
+    }
+
+    /// Segment and local parameter `u` for arc length `s`.
+    fn locate(&self, s: f64) -> (usize, f64) {
+        let k = SUBINTERVALS_PER_SEGMENT;
+        let last = self.segments.len() - 1;
+        if s.is_nan() || s <= 0.0 {
+            return (0, 0.0);
+        }
+        if s >= self.length() {
+            return (last, 1.0);
+        }
+        let idx = self
+            .table
+            .partition_point(|&t| t <= s)
+            .saturating_sub(1)
+            .min(self.table.len() - 2);
+        let (seg, sub) = (idx / k, idx % k);
+        let (u0, u1) = (sub as f64 / k as f64, (sub + 1) as f64 / k as f64);
+        let (s0, s1) = (self.table[idx], self.table[idx + 1]);
+        let cubic = &self.segments[seg];
+        let target = s - s0;
+        let mut u = if s1 > s0 {
+            u0 + (u1 - u0) * target / (s1 - s0)
+        } else {
+            u0
+        };
+        for _ in 0..4 {
+            let f = cubic.length(u0, u) - target;
+            let speed = cubic.speed(u);
+            if speed <= 0.0 || f.abs() < 1e-14 {
+                break;
+            }
+            u = (u - f / speed).clamp(u0, u1);
+        }
+        (seg, u)
+    }
+
+    /// Arc lengths of `n >= 2` evenly spaced samples from 0 to the length, inclusive.
+    fn even_arc_lengths(&self, n: usize) -> Result<Vec<f64>, SplineError> {
+        if n < 2 {
+            return Err(SplineError::InvalidCount(n));
+        }
+        if n > MAX_SAMPLES {
+            return Err(SplineError::TooManySamples {
+                requested: n,
+                limit: MAX_SAMPLES,
+            });
+        }
+        let length = self.length();
+        let step = length / (n - 1) as f64;
+        Ok((0..n)
+            .map(|i| if i + 1 == n { length } else { i as f64 * step })
+            .collect())
+    }
+}
+
+/// Number of samples for an arc-length spacing of at most `spacing_m` over `length`.
+fn count_for_spacing(length: f64, spacing_m: f64) -> Result<usize, SplineError> {
+    if !(spacing_m.is_finite() && spacing_m > 0.0) {
+        return Err(SplineError::InvalidSpacing(spacing_m));
+    }
+    let intervals = (length / spacing_m).ceil().max(1.0);
+    if intervals >= MAX_SAMPLES as f64 {
+        return Err(SplineError::TooManySamples {
+            requested: if intervals < usize::MAX as f64 {
+                intervals as usize + 1
+            } else {
+                usize::MAX
+            },
+            limit: MAX_SAMPLES,
+        });
+    }
+    Ok(intervals as usize + 1)
+}
+
+/// Indices of the points kept when consecutive duplicates are merged (first one kept).
+fn distinct_indices(points: &[Point3<f64>]) -> Vec<usize> {
+    let mut kept: Vec<usize> = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        match kept.last() {
+            Some(&j) if (p - points[j]).norm() < DUPLICATE_TOLERANCE_M => {}
+            _ => kept.push(i),
+        }
+    }
+    kept
+}
+
+/// An orientation key: arc length, orientation, and the rotation to the next key.
+#[derive(Debug, Clone, Copy)]
+struct OrientationKey {
+    s: f64,
+    rotation: UnitQuaternion<f64>,
+    /// Scaled axis of `next * rotation⁻¹` (zero for the last key).
+    to_next: Vector3<f64>,
+}
+
+/// A smooth TCP path (`base_from_tcp` poses) from the start pose through taught waypoints.
+#[derive(Debug, Clone)]
+pub struct TcpSpline {
+    curve: CentripetalCurve,
+    /// For each control point: `None` for the start, else the waypoint index.
+    control_waypoint: Vec<Option<usize>>,
+    keys: Vec<OrientationKey>,
+}
+
+impl TcpSpline {
+    /// Builds the path from `base_from_tcp_start` (always the first control point) through
+    /// `waypoints`. See the module docs for orientation and duplicate handling.
+    pub fn new(
+        base_from_tcp_start: &Isometry3<f64>,
+        waypoints: &[TcpWaypoint],
+    ) -> Result<Self, SplineError> {
+        if waypoints.is_empty() {
+            return Err(SplineError::NoWaypoints);
+        }
+        let start_finite = base_from_tcp_start
+            .translation
+            .vector
+            .iter()
+            .all(|v| v.is_finite())
+            && base_from_tcp_start
+                .rotation
+                .coords
+                .iter()
+                .all(|v| v.is_finite());
+        if !start_finite {
+            return Err(SplineError::NonFiniteStart);
+        }
+        if let Some(i) = waypoints.iter().position(|w| !w.is_finite()) {
+            return Err(SplineError::NonFinite { waypoint: i });
+        }
+        let mut positions = Vec::with_capacity(waypoints.len() + 1);
+        positions.push(Point3::from(base_from_tcp_start.translation.vector));
+        positions.extend(waypoints.iter().map(|w| w.position));
+        let orientation_of = |i: usize| {
+            if i == 0 {
+                Some(base_from_tcp_start.rotation)
+            } else {
+                waypoints[i - 1].orientation
+            }
+        };
+        let kept = distinct_indices(&positions);
+        let curve = CentripetalCurve::from_distinct(kept.iter().map(|&i| positions[i]).collect())?;
+        let mut keys: Vec<OrientationKey> = Vec::new();
+        for (c, &first) in kept.iter().enumerate() {
+            let end = kept.get(c + 1).copied().unwrap_or(positions.len());
+            if let Some(rotation) = (first..end).find_map(orientation_of) {
+                keys.push(OrientationKey {
+                    s: curve.control_s[c],
+                    rotation,
+                    to_next: Vector3::zeros(),
+                });
+            }
+        }
+        for i in 1..keys.len() {
+            let delta = keys[i].rotation * keys[i - 1].rotation.inverse();
+            keys[i - 1].to_next = delta.scaled_axis();
+        }
+        let control_waypoint = kept
+            .iter()
+            .map(|&i| if i == 0 { None } else { Some(i - 1) })
+            .collect();
+        Ok(Self {
+            curve,
+            control_waypoint,
+            keys,
+        })
+    }
+
+    /// The position curve.
+    pub fn curve(&self) -> &CentripetalCurve {
+        &self.curve
+    }
+
+    /// Total arc length, m.
+    pub fn length(&self) -> f64 {
+        self.curve.length()
+    }
+
+    /// For each control point, the waypoint it came from (`None`: the start pose).
+    pub fn control_waypoints(&self) -> &[Option<usize>] {
+        &self.control_waypoint
+    }
+
+    /// The taught waypoint nearest (in arc length) to arc length `s`; a sample nearest the
+    /// start pose reports the first waypoint of the path.
+    pub fn nearest_waypoint(&self, s: f64) -> usize {
+        let seg = self.curve.segment_at(s);
+        let cs = &self.curve.control_s;
+        let c = if s - cs[seg] <= cs[seg + 1] - s {
+            seg
+        } else {
+            seg + 1
+        };
+        self.control_waypoint[c]
+            .or_else(|| self.control_waypoint.iter().find_map(|w| *w))
+            .unwrap_or(0)
+    }
+
+    /// Largest rate of turn of the orientation along the path, rad per metre of arc length
+    /// (0 when the orientation is held). Lets a caller choose a spacing that also bounds the
+    /// rotation between samples.
+    pub fn max_rotation_per_metre(&self) -> f64 {
+        self.keys
+            .windows(2)
+            .map(|k| k[0].to_next.norm() / (k[1].s - k[0].s))
+            .fold(0.0, f64::max)
+    }
+
+    /// Orientation at arc length `s`.
+    pub fn orientation_at(&self, s: f64) -> UnitQuaternion<f64> {
+        let i = self.keys.partition_point(|k| k.s <= s).saturating_sub(1);
+        let key = &self.keys[i];
+        match self.keys.get(i + 1) {
+            Some(next) if next.s > key.s => {
+                let t = ((s - key.s) / (next.s - key.s)).clamp(0.0, 1.0);
+                UnitQuaternion::from_scaled_axis(key.to_next * t) * key.rotation
+            }
+            _ => key.rotation,
+        }
+    }
+
+    /// TCP pose at arc length `s` (clamped to the path).
+    pub fn pose_at(&self, s: f64) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(self.curve.position_at(s).coords),
+            self.orientation_at(s),
+        )
+    }
+
+    /// Evenly spaced samples from start to end (both included) whose spacing is at most
+    /// `spacing_m`: the actual spacing is `length / ceil(length / spacing_m)`.
+    pub fn sample_by_arc_length(&self, spacing_m: f64) -> Result<Vec<PoseSample>, SplineError> {
+        self.sample_count(count_for_spacing(self.length(), spacing_m)?)
+    }
+
+    /// `n >= 2` evenly spaced samples from start to end, both included.
+    pub fn sample_count(&self, n: usize) -> Result<Vec<PoseSample>, SplineError> {
+        Ok(self
+            .curve
+            .even_arc_lengths(n)?
+            .into_iter()
+            .map(|s| PoseSample {
+                s,
+                base_from_tcp: self.pose_at(s),
+            })
+            .collect())
+    }
+}
+
+/// One arc-length sample of a [`FloorSpline`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FloorSample {
+    /// Arc length from the first point, m.
+    pub s: f64,
+    /// Floor position, world `[x, y]`, m.
+    pub world_xy: [f64; 2],
+    /// Direction of travel (yaw about +z), rad.
+    pub heading: f64,
+}
+
+/// A smooth floor route for the mobile base: the same curve in the plane z = 0. The first
+/// given point is the first control point (prepend the base position to start from it).
+#[derive(Debug, Clone)]
+pub struct FloorSpline {
+    curve: CentripetalCurve,
+}
+
+impl FloorSpline {
+    /// Builds the route through `world_points` (consecutive duplicates merged).
+    pub fn new(world_points: &[[f64; 2]]) -> Result<Self, SplineError> {
+        let points: Vec<Point3<f64>> = world_points
+            .iter()
+            .map(|p| Point3::new(p[0], p[1], 0.0))
+            .collect();
+        let (curve, _) = CentripetalCurve::new(&points)?;
+        Ok(Self { curve })
+    }
+
+    /// Total length, m.
+    pub fn length(&self) -> f64 {
+        self.curve.length()
+    }
+
+    /// The underlying curve (z = 0).
+    pub fn curve(&self) -> &CentripetalCurve {
+        &self.curve
+    }
+
+    /// Evenly spaced samples (spacing at most `spacing_m`), both ends included.
+    pub fn sample_by_arc_length(&self, spacing_m: f64) -> Result<Vec<FloorSample>, SplineError> {
+        self.sample_count(count_for_spacing(self.length(), spacing_m)?)
+    }
+
+    /// `n >= 2` evenly spaced samples, both ends included.
+    pub fn sample_count(&self, n: usize) -> Result<Vec<FloorSample>, SplineError> {
+        Ok(self
+            .curve
+            .even_arc_lengths(n)?
+            .into_iter()
+            .map(|s| {
+                let p = self.curve.position_at(s);
+                let t = self.curve.tangent_at(s);
+                FloorSample {
+                    s,
+                    world_xy: [p.x, p.y],
+                    heading: t.y.atan2(t.x),
+                }
+            })
+            .collect())
+    }
+}

@@ -1,0 +1,203 @@
+//! `orcestra demo`: the main job. Teaches one UR3 and one KR 600 episode in the default
+//! scene, saves them, reloads them, repositions the twins and re-plans the replay relative to
+//! their new base poses, then prints a table. Later milestones extend it (physics execution,
+//! language runs, previews).
+
+use std::path::PathBuf;
+
+use nalgebra::Isometry3;
+use orcestra_kinematics::episode::{EpisodeSpec, ReplayPlan, plan_replay, teach_arm_episode};
+use orcestra_kinematics::ik::ArmKinematics;
+use orcestra_plan::{Episode, PlacedRobot, Scene, WorldTcpTarget, planar_pose, yaw_of};
+use serde::Serialize;
+
+use super::print_json;
+use super::teach::load_scene;
+use crate::{Failure, Outcome, ResultExt, bad_input};
+
+/// Arguments of `orcestra demo`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scene (default: assets/scenes/default.json).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Folder the episodes are written to.
+    #[arg(long, default_value = "episodes")]
+    pub out: PathBuf,
+    /// Print the table as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One row of the demo table.
+#[derive(Serialize)]
+struct DemoRow {
+    episode: String,
+    robot: String,
+    waypoints: usize,
+    samples: usize,
+    duration_s: f64,
+    peak_joint_speed_rad_s: f64,
+    reloaded: bool,
+    repositioned_to: [f64; 3],
+    replay_tcp_offset_error_m: f64,
+}
+
+struct DemoCase {
+    robot_id: &'static str,
+    file: &'static str,
+    /// World targets relative to labelled objects: (label, offset above the grasp point).
+    targets: &'static [(&'static str, [f64; 3])],
+    /// Where the twin is moved to before replay: x, y, yaw (lands on the support surface).
+    reposition: [f64; 3],
+}
+
+const CASES: &[DemoCase] = &[
+    DemoCase {
+        robot_id: "ur3",
+        file: "ur3_pick_and_place.json",
+        targets: &[
+            ("orange cube", [0.0, 0.0, 0.10]),
+            ("orange cube", [0.0, 0.0, 0.03]),
+            ("black box", [0.0, 0.0, 0.12]),
+            ("green cube", [0.0, 0.0, 0.08]),
+        ],
+        reposition: [0.05, 0.15, 0.4],
+    },
+    DemoCase {
+        robot_id: "kr600",
+        file: "kr600_crate_inspection.json",
+        targets: &[
+            ("large crate", [0.0, 0.0, 0.6]),
+            ("large crate", [-0.3, -0.3, 0.35]),
+            ("steel drum", [0.0, 0.0, 0.5]),
+        ],
+        reposition: [2.6, 0.5, -0.3],
+    },
+];
+
+/// Runs `orcestra demo`.
+pub fn run(args: &Args) -> Result<Outcome, Failure> {
+    let scene = load_scene(args.scene.as_ref())?;
+    std::fs::create_dir_all(&args.out).input()?;
+    let mut rows = Vec::new();
+    for case in CASES {
+        rows.push(run_case(&scene, case, &args.out)?);
+    }
+    if args.json {
+        print_json(&rows);
+    } else {
+        print_table(&rows);
+    }
+    Ok(Outcome::Ok)
+}
+
+fn run_case(scene: &Scene, case: &DemoCase, out: &std::path::Path) -> Result<DemoRow, Failure> {
+    let robot = scene
+        .robot(case.robot_id)
+        .ok_or_else(|| bad_input(format!("the scene has no robot `{}`", case.robot_id)))?;
+    let arm = ArmKinematics::for_model(&robot.model).task()?;
+    let targets = case
+        .targets
+        .iter()
+        .map(|(label, offset)| {
+            let object = scene
+                .objects
+                .iter()
+                .find(|o| o.answers_to(label))
+                .ok_or_else(|| bad_input(format!("the scene has no object `{label}`")))?;
+            let p = object.world_grasp_point();
+            Ok(WorldTcpTarget {
+                position: [p.x + offset[0], p.y + offset[1], p.z + offset[2]],
+                orientation: None,
+                note: format!("above {label}"),
+            })
+        })
+        .collect::<Result<Vec<_>, Failure>>()?;
+    let spec = EpisodeSpec {
+        name: case.file.trim_end_matches(".json").to_owned(),
+        robot_id: robot.id.clone(),
+        model: robot.model.clone(),
+        world_from_base: robot.world_from_base,
+        playback_rate: 0.5,
+    };
+    let q0 = if robot.joint_positions.is_empty() {
+        orcestra_robot_model::catalogue::home_configuration(&robot.model).to_vec()
+    } else {
+        robot.joint_positions.clone()
+    };
+    let (episode, path) = teach_arm_episode(&spec, &arm, &q0, &targets).task()?;
+    let file = out.join(case.file);
+    orcestra_plan::io::save(&file, &episode).task()?;
+
+    // Reload from disk and replay where the twin stands now, after moving it.
+    let reloaded: Episode = orcestra_plan::io::load(&file).task()?;
+    let [x, y, yaw] = case.reposition;
+    let (z, _) = scene.support_at(x, y);
+    let moved = PlacedRobot {
+        world_from_base: planar_pose(x, y, z, yaw),
+        ..robot.clone()
+    };
+    let plan = plan_replay(&reloaded, &moved, &q0).task()?;
+    let ReplayPlan::Arm {
+        world_tcp_samples, ..
+    } = plan
+    else {
+        return Err(bad_input("an arm episode must replay as an arm plan"));
+    };
+    // The replayed world path must be the recorded one carried by the base displacement.
+    let moved_from_recorded: Isometry3<f64> =
+        moved.world_from_base * episode.world_from_base_at_record.inverse();
+    let error = path
+        .base_from_tcp_samples
+        .iter()
+        .zip(&world_tcp_samples)
+        .map(|(base_from_tcp, replayed)| {
+            let expected = moved_from_recorded * (robot.world_from_base * base_from_tcp);
+            (expected.translation.vector - replayed.translation.vector).norm()
+        })
+        .fold(0.0, f64::max);
+    Ok(DemoRow {
+        episode: file.display().to_string(),
+        robot: format!("{} ({})", robot.id, robot.model),
+        waypoints: episode.waypoint_count(),
+        samples: path.trajectory.points.len(),
+        duration_s: path.duration,
+        peak_joint_speed_rad_s: path.peak_joint_speed,
+        reloaded: reloaded == episode,
+        repositioned_to: [x, y, yaw_of(&moved.world_from_base)],
+        replay_tcp_offset_error_m: error,
+    })
+}
+
+fn print_table(rows: &[DemoRow]) {
+    println!(
+        "{:<42} {:<22} {:>4} {:>7} {:>8} {:>9} {:>8} {:>22} {:>10}",
+        "episode",
+        "robot",
+        "wps",
+        "samples",
+        "dur [s]",
+        "peak rad/s",
+        "reloaded",
+        "repositioned x,y,yaw",
+        "replay err"
+    );
+    for r in rows {
+        println!(
+            "{:<42} {:<22} {:>4} {:>7} {:>8.2} {:>9.3} {:>8} {:>22} {:>9.1e}m",
+            r.episode,
+            r.robot,
+            r.waypoints,
+            r.samples,
+            r.duration_s,
+            r.peak_joint_speed_rad_s,
+            if r.reloaded { "yes" } else { "NO" },
+            format!(
+                "{:.2},{:.2},{:.2}",
+                r.repositioned_to[0], r.repositioned_to[1], r.repositioned_to[2]
+            ),
+            r.replay_tcp_offset_error_m
+        );
+    }
+}
