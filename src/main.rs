@@ -35,6 +35,13 @@ enum Command {
     Teach(commands::teach::Args),
     /// Check or show a saved episode.
     Episode(commands::episode::Args),
+    /// Replay a saved episode on the physics twin (headless), optionally repositioned.
+    Replay(commands::replay::Args),
+    /// Validate a VLM response against a scene: every condition of eq. (4) with reasons.
+    Validate(commands::plan::ValidateArgs),
+    /// Language path: command → response R → grounded plan → validation → preview; executes
+    /// on the twin only with --confirm.
+    Plan(commands::plan::PlanArgs),
     /// Print the JSON Schemas of orcestra's file formats.
     Schema(commands::schema::Args),
     /// The main job: teach, save, reload, reposition and replay episodes in the default scene.
@@ -65,6 +72,9 @@ fn main() -> ExitCode {
         Command::Ik(args) => commands::ik::run(&args),
         Command::Teach(args) => commands::teach::run(&args),
         Command::Episode(args) => commands::episode::run(&args),
+        Command::Replay(args) => commands::replay::run(&args),
+        Command::Validate(args) => commands::plan::run_validate(&args),
+        Command::Plan(args) => commands::plan::run_plan(&args),
         Command::Schema(args) => commands::schema::run(&args),
         Command::Demo(args) => commands::demo::run(&args),
     };

@@ -987,6 +987,14 @@
     <parent link="left_wrist_yaw_link"/>
     <child link="left_rubber_hand"/>
   </joint>
+  <!-- orcestra: the reach point of the left hand, in the palm 8 cm beyond the hand mount
+       (the rubber hand's geometry spans 0 to 0.13 m along x); hand IK targets this link -->
+  <link name="left_palm"/>
+  <joint name="left_palm_point_joint" type="fixed">
+    <origin xyz="0.08 0 0" rpy="0 0 0"/>
+    <parent link="left_rubber_hand"/>
+    <child link="left_palm"/>
+  </joint>
   <link name="right_shoulder_pitch_link">
     <inertial>
       <origin xyz="0 -0.035892 -0.011628" rpy="0 0 0"/>
@@ -1271,5 +1279,13 @@
     <origin xyz="0.0415 -0.003 0" rpy="0 0 0"/>
     <parent link="right_wrist_yaw_link"/>
     <child link="right_rubber_hand"/>
+  </joint>
+  <!-- orcestra: the reach point of the right hand, in the palm 8 cm beyond the hand mount
+       (the rubber hand's geometry spans 0 to 0.13 m along x); hand IK targets this link -->
+  <link name="right_palm"/>
+  <joint name="right_palm_point_joint" type="fixed">
+    <origin xyz="0.08 0 0" rpy="0 0 0"/>
+    <parent link="right_rubber_hand"/>
+    <child link="right_palm"/>
   </joint>
 </robot>

@@ -4,6 +4,8 @@ pub mod demo;
 pub mod episode;
 pub mod fk;
 pub mod ik;
+pub mod plan;
+pub mod replay;
 pub mod schema;
 pub mod teach;
 

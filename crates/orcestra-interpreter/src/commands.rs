@@ -48,8 +48,9 @@ pub const PRE_GRASP_OFFSET: [f64; 3] = [0.0, 0.0, 0.10];
 pub const LIFT_OFFSET: [f64; 3] = [0.0, 0.0, 0.15];
 /// Gap between a placed object's bottom and the table top at release, m.
 pub const PLACE_CLEARANCE: f64 = 0.01;
-/// Offset above the grasp point for a humanoid hand, m.
-pub const REACH_OFFSET: [f64; 3] = [0.0, 0.0, 0.05];
+/// Offset of the palm above the grasp point for a humanoid hand, m (the G1 hand has no
+/// gripper; its geometry reaches 13 cm past the palm point, so the palm hovers 15 cm above).
+pub const REACH_OFFSET: [f64; 3] = [0.0, 0.0, 0.15];
 /// Gap a driving base keeps to its target, beyond its own half length, m.
 pub const DRIVE_STAND_OFF: f64 = 0.15;
 /// Height above a table top for a table target, m.

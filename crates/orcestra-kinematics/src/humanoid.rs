@@ -1,8 +1,9 @@
 //! The Unitree G1's arms as IK chains, and where their joints sit in the 29-DoF joint vector.
 //!
-//! Each arm is the chain `torso_link -> {left,right}_rubber_hand`: 7 revolute joints
-//! (shoulder pitch, roll, yaw, elbow, wrist roll, pitch, yaw), the hand link fixed 0.0415 m
-//! beyond the wrist yaw joint. `torso_link` sits above the three waist joints, so hand
+//! Each arm is the chain `torso_link -> {left,right}_palm`: 7 revolute joints (shoulder
+//! pitch, roll, yaw, elbow, wrist roll, pitch, yaw); the palm point is orcestra's own fixed
+//! link 8 cm into the rubber hand (which is mounted 0.0415 m beyond the wrist yaw joint), so
+//! a reach target is where the palm goes, not the hand's mounting flange. `torso_link` sits above the three waist joints, so hand
 //! targets are expressed in the torso frame: a target in the pelvis or world frame must be
 //! mapped through `pelvis_from_torso` (e.g. `RobotDescription::link_pose(q, "torso_link")`)
 //! first. The solver is numeric (damped least squares with restarts); no closed form.
@@ -49,8 +50,8 @@ pub const G1_RIGHT_ARM_INDICES: [usize; 7] = [22, 23, 24, 25, 26, 27, 28];
 /// The hand's end-effector link (the chain's tip).
 pub fn g1_hand_link(hand: Hand) -> &'static str {
     match hand {
-        Hand::Left => "left_rubber_hand",
-        Hand::Right => "right_rubber_hand",
+        Hand::Left => "left_palm",
+        Hand::Right => "right_palm",
     }
 }
 

@@ -39,7 +39,8 @@ pub const JOINT_MOVE_STEP_RAD: f64 = 0.01;
 #[derive(Debug, Clone, PartialEq)]
 pub struct PresolveOptions {
     /// Largest arc-length spacing of the TCP samples, m (default 0.005); the samples are
-    /// evenly spaced at `length / ceil(length / spacing)` (see also `max_rotation_step_rad`).
+    /// evenly spaced within each segment between taught waypoints, and every waypoint is a
+    /// sample (see also `max_rotation_step_rad`).
     pub sample_spacing_m: f64,
     /// Largest TCP rotation between consecutive samples, rad (default 0.01): where taught
     /// orientations turn quickly along the path, the spacing shrinks below
@@ -232,7 +233,7 @@ pub fn presolve_arm_path(
     } else {
         options.sample_spacing_m
     };
-    let samples = spline.sample_by_arc_length(spacing)?;
+    let samples = spline.sample_through_waypoints(spacing)?;
     let dof = chain.dof();
     let mut path = JointPath::with_capacity(dof, samples.len());
     path.positions.extend_from_slice(q0);

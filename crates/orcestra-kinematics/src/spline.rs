@@ -518,6 +518,43 @@ impl TcpSpline {
         self.sample_count(count_for_spacing(self.length(), spacing_m)?)
     }
 
+    /// Samples at most `spacing_m` apart that include every control point (the start and
+    /// each taught waypoint) exactly: each segment between control points is sampled evenly
+    /// on its own. This is what the pre-solve uses, so the arm passes *through* every taught
+    /// target rather than within half a spacing of it.
+    pub fn sample_through_waypoints(&self, spacing_m: f64) -> Result<Vec<PoseSample>, SplineError> {
+        let control = self.curve.control_arc_length();
+        let mut arc = Vec::new();
+        for pair in control.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let n = count_for_spacing(b - a, spacing_m)?;
+            if arc.len() + n > MAX_SAMPLES {
+                return Err(SplineError::TooManySamples {
+                    requested: arc.len() + n,
+                    limit: MAX_SAMPLES,
+                });
+            }
+            let start = usize::from(!arc.is_empty());
+            arc.extend((start..n).map(|i| {
+                if i + 1 == n {
+                    b
+                } else {
+                    a + (b - a) * i as f64 / (n - 1) as f64
+                }
+            }));
+        }
+        if arc.len() < 2 {
+            return self.sample_count(2);
+        }
+        Ok(arc
+            .into_iter()
+            .map(|s| PoseSample {
+                s,
+                base_from_tcp: self.pose_at(s),
+            })
+            .collect())
+    }
+
     /// `n >= 2` evenly spaced samples from start to end, both included.
     pub fn sample_count(&self, n: usize) -> Result<Vec<PoseSample>, SplineError> {
         Ok(self

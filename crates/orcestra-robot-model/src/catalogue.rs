@@ -69,7 +69,15 @@ pub fn home_configuration(model: &RobotModel) -> &'static [f64] {
     use std::f64::consts::FRAC_PI_2 as HALF_PI;
     const UR3_HOME: [f64; 6] = [0.0, -HALF_PI, HALF_PI, -HALF_PI, -HALF_PI, 0.0];
     const KR600_HOME: [f64; 6] = [0.0, -HALF_PI, HALF_PI, 0.0, HALF_PI, 0.0];
-    const G1_HOME: [f64; 29] = [0.0; 29];
+    // Standing straight, upper arms slightly out, forearms hanging (elbows at 1.5 rad).
+    const G1_HOME: [f64; 29] = {
+        let mut q = [0.0; 29];
+        q[16] = 0.2; // left_shoulder_roll_joint
+        q[18] = 1.5; // left_elbow_joint
+        q[23] = -0.2; // right_shoulder_roll_joint
+        q[25] = 1.5; // right_elbow_joint
+        q
+    };
     match model {
         RobotModel::Ur3 => &UR3_HOME,
         RobotModel::Kr600Fortec => &KR600_HOME,

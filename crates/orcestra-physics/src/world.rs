@@ -1,0 +1,626 @@
+//! The twin world: a rapier world built from a [`Scene`].
+//!
+//! - Floor: a fixed slab with the scene floor's half extents, top face at the floor height.
+//! - Support surfaces: fixed boxes from the floor up to their top face (tables are solid).
+//! - Labelled objects: dynamic bodies when they have a mass, fixed colliders otherwise; a
+//!   mesh object is its bounding box.
+//! - Robots: articulated bodies from their URDFs ([`crate::robot_body`]): fixed-base arms
+//!   and the G1 (fixed pelvis, see [`crate::humanoid`]) as multibodies rooted at their
+//!   placed `world_from_base`; the Scout V2 as a free chassis on four wheels.
+//!
+//! Every robot must stand on something: its lowest collision point at the build
+//! configuration must lie within [`WorldOptions::surface_tolerance_m`] of the floor or of a
+//! support surface under its base, else [`PhysicsError::BaseOffSurface`]. A mobile base may
+//! also be placed by its footprint (the scene's convention for the Scout: `world_from_base`
+//! on the floor); it is then lifted so that its wheels rest on that surface.
+//!
+//! Contacts: the links of one robot never collide with each other (each robot has its own
+//! collision group; its primitive link shapes touch their neighbours', and whether a plan
+//! folds a robot into itself is the validation's question); robots collide with the scene
+//! and with each other. Friction combines by the minimum of the two colliders', so the floor's
+//! friction is the one that counts for tyres.
+
+use std::path::PathBuf;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use orcestra_kinematics::Chain;
+use orcestra_plan::{Embodiment, LabelledObject, ObjectShape, PlacedRobot, RobotModel, Scene};
+use orcestra_robot_model::{LinkId, PackagePath, RobotDescription};
+use rapier3d_f64::prelude::{
+    CoefficientCombineRule, ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder,
+    RigidBodyHandle,
+};
+
+use crate::convert::{iso_to_pose, vec_to_rapier};
+use crate::error::PhysicsError;
+use crate::exec::Task;
+use crate::mobile::Wheels;
+use crate::robot_body::{self, Articulation, BuildSpec, RobotBody};
+use crate::tags::ColliderTag;
+use crate::{arm, mobile};
+
+/// Linear speed below which a holding robot's body may sleep, m/s.
+const SLEEP_LINEAR_THRESHOLD: f64 = 0.01;
+/// Angular speed below which a holding robot's body may sleep, rad/s.
+const SLEEP_ANGULAR_THRESHOLD: f64 = 0.02;
+
+/// Settings of a twin world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldOptions {
+    /// Physics time step, s (500 Hz).
+    pub dt: f64,
+    /// Gravity, world frame, m/s².
+    pub gravity: [f64; 3],
+    /// Friction coefficient of the floor.
+    pub floor_friction: f64,
+    /// Friction coefficient of support surfaces and objects.
+    pub object_friction: f64,
+    /// Friction coefficient of robot links (tyres included).
+    pub robot_friction: f64,
+    /// Largest gap or overlap between a robot's lowest point and its support, m.
+    pub surface_tolerance_m: f64,
+    /// Constraint solver substeps per step (rapier's `num_solver_iterations`). One: the drive
+    /// targets are set per step, and a substep that ends between them would lag (see
+    /// [`crate::arm`]).
+    pub solver_iterations: usize,
+    /// Projected Gauss–Seidel iterations per substep (contacts, friction, joints).
+    pub pgs_iterations: usize,
+    /// Gravity compensation of the multibody robots' links (see [`crate::arm`]).
+    pub gravity_compensation: bool,
+    /// Folder that relative custom URDF paths resolve against.
+    pub urdf_dir: Option<PathBuf>,
+    /// Humanoid joints as impulse joints instead of multibody joints (3× cheaper, but joint
+    /// errors of centimetres at the hand: see `PHYSICS.md`).
+    pub humanoid_impulse_joints: bool,
+    /// Let a robot that only holds its targets fall asleep once it is still (rapier
+    /// sleeping: exact, since nothing acts on it; it wakes on contact and on every command).
+    /// Robots running a task never sleep.
+    pub allow_sleep: bool,
+}
+
+impl Default for WorldOptions {
+    fn default() -> Self {
+        WorldOptions {
+            dt: 0.002,
+            gravity: [0.0, 0.0, -9.81],
+            floor_friction: 0.9,
+            object_friction: 0.6,
+            robot_friction: 1.0,
+            surface_tolerance_m: 0.02,
+            solver_iterations: 1,
+            pgs_iterations: 4,
+            gravity_compensation: true,
+            urdf_dir: None,
+            humanoid_impulse_joints: false,
+            allow_sleep: true,
+        }
+    }
+}
+
+/// A robot in the world.
+#[derive(Debug)]
+pub(crate) struct RobotTwin {
+    pub id: String,
+    pub model: RobotModel,
+    pub embodiment: Embodiment,
+    pub desc: RobotDescription,
+    pub body: RobotBody,
+    pub base_link: LinkId,
+    /// `base_link → tool` chain of an arm.
+    pub tool_chain: Option<Chain>,
+    /// Movable joint names and limits, joint-vector order.
+    pub joint_names: Vec<String>,
+    pub limits: Vec<orcestra_robot_model::JointLimits>,
+    /// Current drive targets (joint-vector order).
+    pub target_q: Vec<f64>,
+    pub target_qd: Vec<f64>,
+    pub wheels: Option<Wheels>,
+    /// Parts allowed to touch the floor and support surfaces (wheels, feet).
+    pub support_parts: Vec<usize>,
+    pub task: Task,
+}
+
+/// A labelled object in the world.
+#[derive(Debug, Clone)]
+pub(crate) struct ObjectTwin {
+    pub label: String,
+    pub body: Option<RigidBodyHandle>,
+    pub collider: ColliderHandle,
+}
+
+/// The physics twin of a scene: rapier bodies for the floor, tables, objects and robots,
+/// stepped at a fixed rate. Deterministic: the same scene and commands give bit-identical
+/// states (rapier's `enhanced-determinism`, one thread, ordered containers).
+pub struct TwinWorld {
+    pub(crate) phys: PhysicsWorld,
+    pub(crate) robots: Vec<RobotTwin>,
+    pub(crate) objects: Vec<ObjectTwin>,
+    pub(crate) surfaces: Vec<String>,
+    pub(crate) time_s: f64,
+    pub(crate) steps: u64,
+    pub(crate) options: WorldOptions,
+    pub(crate) warnings: Vec<String>,
+}
+
+fn finite_iso(p: &Isometry3<f64>) -> bool {
+    p.translation.vector.iter().all(|v| v.is_finite())
+        && p.rotation.coords.iter().all(|v| v.is_finite())
+}
+
+fn invalid(what: String) -> PhysicsError {
+    PhysicsError::InvalidScene { what }
+}
+
+fn positive(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+impl TwinWorld {
+    /// The twin of `scene` with default options.
+    pub fn from_scene(scene: &Scene) -> Result<TwinWorld, PhysicsError> {
+        Self::from_scene_with(scene, &WorldOptions::default())
+    }
+
+    /// The twin of `scene` with `options`.
+    pub fn from_scene_with(
+        scene: &Scene,
+        options: &WorldOptions,
+    ) -> Result<TwinWorld, PhysicsError> {
+        if !(positive(options.dt) && options.dt <= 0.05) {
+            return Err(PhysicsError::InvalidOption(format!(
+                "time step {} s must lie in (0, 0.05]",
+                options.dt
+            )));
+        }
+        for (what, v) in [
+            ("floor friction", options.floor_friction),
+            ("object friction", options.object_friction),
+            ("robot friction", options.robot_friction),
+            ("surface tolerance", options.surface_tolerance_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(PhysicsError::InvalidOption(format!(
+                    "{what} {v} must be ≥ 0"
+                )));
+            }
+        }
+        if !options.gravity.iter().all(|g| g.is_finite()) {
+            return Err(PhysicsError::InvalidOption("gravity is not finite".into()));
+        }
+        if let Some(id) = scene.duplicate_robot_ids().into_iter().next() {
+            return Err(PhysicsError::DuplicateRobot(id));
+        }
+        let mut phys = PhysicsWorld::new();
+        phys.gravity = vec_to_rapier(&Vector3::from(options.gravity));
+        phys.integration_parameters.dt = options.dt;
+        phys.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
+        phys.integration_parameters.num_internal_pgs_iterations = options.pgs_iterations.max(1);
+        let mut world = TwinWorld {
+            phys,
+            robots: Vec::new(),
+            objects: Vec::new(),
+            surfaces: Vec::new(),
+            time_s: 0.0,
+            steps: 0,
+            options: options.clone(),
+            warnings: Vec::new(),
+        };
+        world.add_floor_and_surfaces(scene)?;
+        for (i, object) in scene.objects.iter().enumerate() {
+            world.add_object(i, object)?;
+        }
+        for placed in &scene.robots {
+            world.add_robot(scene, placed)?;
+        }
+        // Robots that already touch something at build time: any motion of theirs would
+        // abort at once with a collision, so say so now.
+        world.phys.detect_collisions(&(), &());
+        for r in 0..world.robots.len() {
+            let mut seen = std::collections::BTreeSet::new();
+            for (link, with) in world.robot_contacts(r, false) {
+                if seen.insert((link.clone(), with.clone())) {
+                    let w = format!(
+                        "robot `{}`: link `{link}` touches {with} in the scene's configuration",
+                        world.robots[r].id
+                    );
+                    tracing::warn!("{w}");
+                    world.warnings.push(w);
+                }
+            }
+        }
+        tracing::info!(
+            robots = world.robots.len(),
+            objects = world.objects.len(),
+            bodies = world.phys.bodies.len(),
+            "twin world built"
+        );
+        Ok(world)
+    }
+
+    fn add_floor_and_surfaces(&mut self, scene: &Scene) -> Result<(), PhysicsError> {
+        let floor = &scene.floor;
+        if !(floor.height.is_finite() && floor.half_extents.iter().all(|&h| positive(h))) {
+            return Err(invalid(
+                "floor height must be finite and half extents positive".into(),
+            ));
+        }
+        let slab = 0.5;
+        self.phys.colliders.insert(
+            ColliderBuilder::cuboid(floor.half_extents[0], floor.half_extents[1], slab)
+                .translation(vec_to_rapier(&Vector3::new(0.0, 0.0, floor.height - slab)))
+                .friction(self.options.floor_friction)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .user_data(ColliderTag::Floor.encode()),
+        );
+        for (i, s) in scene.surfaces.iter().enumerate() {
+            let ok = s.centre.iter().all(|v| v.is_finite())
+                && s.height.is_finite()
+                && s.yaw.is_finite()
+                && s.half_extents.iter().all(|&h| positive(h))
+                && positive(s.thickness);
+            if !ok {
+                return Err(invalid(format!(
+                    "surface `{}`: centre, height and yaw must be finite, sizes positive",
+                    s.id
+                )));
+            }
+            // Solid from the floor up to the top face (a slab when it is below the floor).
+            let bottom = if s.height > floor.height {
+                floor.height
+            } else {
+                s.height - s.thickness
+            };
+            let half_z = 0.5 * (s.height - bottom);
+            let pose = Isometry3::from_parts(
+                Translation3::new(s.centre[0], s.centre[1], bottom + half_z),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), s.yaw),
+            );
+            self.phys.colliders.insert(
+                ColliderBuilder::cuboid(s.half_extents[0], s.half_extents[1], half_z)
+                    .position(iso_to_pose(&pose))
+                    .friction(self.options.object_friction)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
+                    .user_data(ColliderTag::Surface(i as u32).encode()),
+            );
+            self.surfaces.push(s.id.clone());
+        }
+        Ok(())
+    }
+
+    fn add_object(&mut self, index: usize, object: &LabelledObject) -> Result<(), PhysicsError> {
+        let bad = |why: &str| invalid(format!("object `{}`: {why}", object.label));
+        if !finite_iso(&object.world_from_object) {
+            return Err(bad("pose is not finite"));
+        }
+        let y_to_z = Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2);
+        let (builder, local) = match &object.shape {
+            ObjectShape::Box { half_extents } | ObjectShape::Mesh { half_extents, .. } => {
+                if !half_extents.iter().all(|&h| positive(h)) {
+                    return Err(bad("half extents must be positive"));
+                }
+                (
+                    ColliderBuilder::cuboid(half_extents[0], half_extents[1], half_extents[2]),
+                    Isometry3::identity(),
+                )
+            }
+            ObjectShape::Sphere { radius } => {
+                if !positive(*radius) {
+                    return Err(bad("radius must be positive"));
+                }
+                (ColliderBuilder::ball(*radius), Isometry3::identity())
+            }
+            ObjectShape::Cylinder {
+                radius,
+                half_height,
+            } => {
+                if !(positive(*radius) && positive(*half_height)) {
+                    return Err(bad("radius and half height must be positive"));
+                }
+                (ColliderBuilder::cylinder(*half_height, *radius), y_to_z)
+            }
+        };
+        let builder = builder
+            .friction(self.options.object_friction)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .user_data(ColliderTag::Object(index as u32).encode());
+        let twin = match object.mass {
+            Some(mass) => {
+                if !positive(mass) {
+                    return Err(bad("mass must be positive"));
+                }
+                let mut rb = RigidBodyBuilder::dynamic()
+                    .pose(iso_to_pose(&object.world_from_object))
+                    .build();
+                let a = rb.activation_mut();
+                let (lin, ang) = if self.options.allow_sleep {
+                    (SLEEP_LINEAR_THRESHOLD, SLEEP_ANGULAR_THRESHOLD)
+                } else {
+                    (-1.0, -1.0)
+                };
+                a.normalized_linear_threshold = lin;
+                a.angular_threshold = ang;
+                let body = self.phys.bodies.insert(rb);
+                let collider = self.phys.colliders.insert_with_parent(
+                    builder.position(iso_to_pose(&local)).mass(mass),
+                    body,
+                    &mut self.phys.bodies,
+                );
+                ObjectTwin {
+                    label: object.label.clone(),
+                    body: Some(body),
+                    collider,
+                }
+            }
+            None => {
+                let collider = self
+                    .phys
+                    .colliders
+                    .insert(builder.position(iso_to_pose(&(object.world_from_object * local))));
+                ObjectTwin {
+                    label: object.label.clone(),
+                    body: None,
+                    collider,
+                }
+            }
+        };
+        self.objects.push(twin);
+        Ok(())
+    }
+
+    fn load_description(&self, placed: &PlacedRobot) -> Result<RobotDescription, PhysicsError> {
+        let model_err = |source| PhysicsError::Model {
+            robot: placed.id.clone(),
+            source,
+        };
+        match &placed.model {
+            RobotModel::Custom { urdf, .. } => {
+                let mut path = PathBuf::from(urdf);
+                if path.is_relative()
+                    && let Some(dir) = &self.options.urdf_dir
+                {
+                    path = dir.join(path);
+                }
+                orcestra_robot_model::load_urdf_file(&path, &PackagePath::new()).map_err(model_err)
+            }
+            builtin => match orcestra_robot_model::builtin_description(builtin) {
+                Some(r) => r.map_err(model_err),
+                None => Err(invalid(format!("robot `{}`: unknown model", placed.id))),
+            },
+        }
+    }
+
+    fn add_robot(&mut self, scene: &Scene, placed: &PlacedRobot) -> Result<(), PhysicsError> {
+        if !finite_iso(&placed.world_from_base) {
+            return Err(invalid(format!(
+                "robot `{}`: base pose is not finite",
+                placed.id
+            )));
+        }
+        let desc = self.load_description(placed)?;
+        let embodiment = placed.model.embodiment();
+        let info = orcestra_robot_model::model_info(&placed.model);
+        let base_name = info.map_or(desc.links[desc.root_link].name.as_str(), |i| i.base_link);
+        let model_err = |source| PhysicsError::Model {
+            robot: placed.id.clone(),
+            source,
+        };
+        let base_link = desc.link_id(base_name).map_err(model_err)?;
+        let q = if placed.joint_positions.is_empty() || embodiment == Embodiment::MobileBase {
+            desc.movable_joint_limits()
+                .iter()
+                .map(|l| {
+                    0.0f64
+                        .clamp(l.lower.min(0.0), l.upper.max(0.0))
+                        .clamp(l.lower, l.upper)
+                })
+                .collect::<Vec<_>>()
+        } else {
+            desc.check_joint_limits(&placed.joint_positions)
+                .map_err(|e| invalid(format!("robot `{}`: joint positions: {e}", placed.id)))?;
+            placed.joint_positions.clone()
+        };
+        let root_from_link = desc.link_poses(&q).map_err(model_err)?;
+        let mut world_from_root = placed.world_from_base * root_from_link[base_link].inverse();
+        // Support check (and the footprint lift of a mobile base).
+        let lift = self.support_lift(scene, placed, &desc, &world_from_root, &root_from_link)?;
+        world_from_root = Translation3::new(0.0, 0.0, lift) * world_from_root;
+        let articulation = match embodiment {
+            Embodiment::MobileBase => Articulation::FreeRootImpulse,
+            Embodiment::Humanoid if self.options.humanoid_impulse_joints => {
+                Articulation::FixedRootImpulse
+            }
+            _ => Articulation::FixedRootMultibody,
+        };
+        let gains = if embodiment == Embodiment::MobileBase {
+            mobile::wheel_gains(&desc)
+        } else {
+            arm::drive_gains(&desc, base_link, self.options.dt)
+        };
+        let index = self.robots.len() as u16;
+        let body = robot_body::build(
+            &mut self.phys,
+            &desc,
+            &BuildSpec {
+                robot_index: index,
+                world_from_root,
+                q: &q,
+                articulation,
+                gains: &gains,
+                friction: self.options.robot_friction,
+            },
+        );
+        for w in &body.warnings {
+            tracing::warn!(robot = %placed.id, "{w}");
+            self.warnings.push(format!("robot `{}`: {w}", placed.id));
+        }
+        for w in &desc.warnings {
+            self.warnings.push(format!("robot `{}`: {w}", placed.id));
+        }
+        if articulation != Articulation::FreeRootImpulse && self.options.gravity_compensation {
+            for part in &body.parts {
+                if let Some(rb) = self.phys.bodies.get_mut(part.body) {
+                    rb.set_gravity_scale(0.0, true);
+                }
+            }
+        }
+        let support_parts = support_parts(&desc, &body, &root_from_link, &world_from_root);
+        let tool_chain = match (embodiment, info.and_then(|i| i.tool_link), &placed.model) {
+            (Embodiment::Manipulator, Some(tool), _) => Some(tool.to_owned()),
+            (Embodiment::Manipulator, None, RobotModel::Custom { tip_link, .. }) => {
+                tip_link.clone()
+            }
+            _ => None,
+        }
+        .map(|tool| Chain::from_description(&desc, base_name, &tool))
+        .transpose()
+        .map_err(|source| PhysicsError::Kinematics {
+            robot: placed.id.clone(),
+            source,
+        })?;
+        let wheels = (embodiment == Embodiment::MobileBase).then(|| Wheels::new(&desc, &body));
+        let joint_names = desc
+            .movable_joint_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let limits = desc.movable_joint_limits();
+        let n = desc.dof();
+        self.robots.push(RobotTwin {
+            id: placed.id.clone(),
+            model: placed.model.clone(),
+            embodiment,
+            desc,
+            body,
+            base_link,
+            tool_chain,
+            joint_names,
+            limits,
+            target_q: q,
+            target_qd: vec![0.0; n],
+            wheels,
+            support_parts,
+            task: Task::Hold,
+        });
+        let r = self.robots.len() - 1;
+        self.write_targets(r);
+        self.set_sleep_allowed(r, self.options.allow_sleep);
+        Ok(())
+    }
+
+    /// Lets the robot's bodies sleep when still (tight thresholds: 1 cm/s, 0.02 rad/s for
+    /// 0.5 s), or keeps them awake (and wakes them now).
+    pub(crate) fn set_sleep_allowed(&mut self, r: usize, allowed: bool) {
+        let allowed = allowed && self.options.allow_sleep;
+        for part in &self.robots[r].body.parts {
+            if part.fixed {
+                continue;
+            }
+            if let Some(rb) = self.phys.bodies.get_mut(part.body) {
+                let a = rb.activation_mut();
+                if allowed {
+                    a.normalized_linear_threshold = SLEEP_LINEAR_THRESHOLD;
+                    a.angular_threshold = SLEEP_ANGULAR_THRESHOLD;
+                } else {
+                    a.normalized_linear_threshold = -1.0;
+                    a.angular_threshold = -1.0;
+                }
+            }
+            if !allowed {
+                self.phys.wake_up(part.body, true);
+            }
+        }
+    }
+
+    /// How far to raise the robot so that it stands on its support; error when it stands on
+    /// none.
+    fn support_lift(
+        &self,
+        scene: &Scene,
+        placed: &PlacedRobot,
+        desc: &RobotDescription,
+        world_from_root: &Isometry3<f64>,
+        root_from_link: &[Isometry3<f64>],
+    ) -> Result<f64, PhysicsError> {
+        let Some(lowest) = robot_body::lowest_collision_z(desc, world_from_root, root_from_link)
+        else {
+            return Ok(0.0);
+        };
+        let base = placed.world_from_base.translation.vector;
+        let tol = self.options.surface_tolerance_m;
+        let mut supports = Vec::new();
+        if scene.floor.contains_xy(base.x, base.y) {
+            supports.push(scene.floor.height);
+        }
+        let mut listed = String::new();
+        for s in &scene.surfaces {
+            if s.contains_xy(base.x, base.y) {
+                supports.push(s.height);
+                listed.push_str(&format!(", surface `{}` at z = {:.3} m", s.id, s.height));
+            }
+        }
+        let mobile = placed.model.embodiment() == Embodiment::MobileBase;
+        // A free body settles onto its support from a hair above it.
+        let settle = if mobile { 5e-4 } else { 0.0 };
+        if let Some(h) = supports.iter().find(|&&h| (lowest - h).abs() <= tol) {
+            return Ok(if mobile { h - lowest + settle } else { 0.0 });
+        }
+        if mobile && let Some(h) = supports.iter().find(|&&h| (base.z - h).abs() <= tol) {
+            return Ok(h - lowest + settle);
+        }
+        Err(PhysicsError::BaseOffSurface {
+            robot: placed.id.clone(),
+            x: base.x,
+            y: base.y,
+            lowest_z: lowest,
+            floor_z: scene.floor.height,
+            surfaces: listed,
+            tolerance: tol,
+        })
+    }
+
+    /// Index of the robot with this id.
+    pub(crate) fn robot_index(&self, id: &str) -> Result<usize, PhysicsError> {
+        self.robots
+            .iter()
+            .position(|r| r.id == id)
+            .ok_or_else(|| PhysicsError::UnknownRobot {
+                id: id.to_owned(),
+                known: self
+                    .robots
+                    .iter()
+                    .map(|r| r.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+}
+
+/// Parts whose lowest point touches the support at build time (tyres, soles): only these
+/// may touch the floor and tables without it counting as a collision. A fixed root never
+/// generates contacts with static geometry, so it needs no entry.
+fn support_parts(
+    desc: &RobotDescription,
+    body: &RobotBody,
+    root_from_link: &[Isometry3<f64>],
+    world_from_root: &Isometry3<f64>,
+) -> Vec<usize> {
+    let Some(lowest) = robot_body::lowest_collision_z(desc, world_from_root, root_from_link) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for p in 0..body.parts.len() {
+        let part_low = desc
+            .links
+            .iter()
+            .enumerate()
+            .filter(|(id, _)| body.link_part[*id] == p)
+            .filter_map(|(id, link)| {
+                robot_body::link_lowest_z(link, &(world_from_root * root_from_link[id]))
+            })
+            .reduce(f64::min);
+        if part_low.is_some_and(|z| z - lowest < 0.01) {
+            out.push(p);
+        }
+    }
+    out
+}

@@ -1,0 +1,402 @@
+//! Arms on joint drives: reaching joint targets, tracking taught episodes within 1 mm at the
+//! TCP, replaying an episode at a moved base, and bad input (limits, NaN, unknown robot,
+//! base off every surface). Run in release: `cargo test --release -p orcestra-physics`.
+
+mod common;
+
+use common::*;
+use nalgebra::{Isometry3, Point3};
+use orcestra_kinematics::ArmKinematics;
+use orcestra_kinematics::episode::{EpisodeSpec, teach_arm_episode};
+use orcestra_physics::*;
+use orcestra_plan::{
+    Episode, JointTrajectory, JointTrajectoryPoint, RobotModel, Scene, WorldTcpTarget,
+};
+
+const H: f64 = std::f64::consts::FRAC_PI_2;
+const UR3_Q0: [f64; 6] = [0.0, -H, H, -H, -H, 0.0];
+const KR600_Q0: [f64; 6] = [0.0, -H, H, 0.0, 0.0, 0.0];
+
+/// A UR3 on a table top at 0.75 m (or a KR 600 on the floor) at `world_from_base`.
+fn arm_scene(model: &RobotModel, world_from_base: Isometry3<f64>, q: &[f64]) -> Scene {
+    let mut scene = single_robot_scene(model.clone(), world_from_base, q.to_vec());
+    if *model == RobotModel::Ur3 {
+        let t = world_from_base.translation;
+        scene.surfaces.push(table("bench", t.x, t.y, t.z));
+    }
+    scene
+}
+
+/// Teaches an episode through world TCP targets offset from the TCP at `q0`.
+fn taught_episode(
+    model: &RobotModel,
+    world_from_base: Isometry3<f64>,
+    q0: &[f64],
+    offsets: &[[f64; 3]],
+) -> Episode {
+    let arm = ArmKinematics::for_model(model).unwrap();
+    let tcp0 = world_from_base * arm.chain().fk(q0);
+    let targets: Vec<WorldTcpTarget> = offsets
+        .iter()
+        .map(|o| {
+            let p = tcp0.translation.vector + nalgebra::Vector3::from(*o);
+            WorldTcpTarget {
+                position: [p.x, p.y, p.z],
+                orientation: None,
+                note: "test".into(),
+            }
+        })
+        .collect();
+    let spec = EpisodeSpec {
+        name: format!("{model}-test"),
+        robot_id: "robot".into(),
+        model: model.clone(),
+        world_from_base,
+        playback_rate: 0.5,
+    };
+    teach_arm_episode(&spec, &arm, q0, &targets).unwrap().0
+}
+
+fn ur3_episode(world_from_base: Isometry3<f64>) -> Episode {
+    taught_episode(
+        &RobotModel::Ur3,
+        world_from_base,
+        &UR3_Q0,
+        &[
+            [0.08, 0.0, 0.0],
+            [0.08, 0.1, -0.06],
+            [-0.05, 0.12, -0.02],
+            [0.0, 0.0, 0.0],
+        ],
+    )
+}
+
+/// A KR 600 start away from the wrist singularity (A5 = 0).
+const KR600_Q_TEACH: [f64; 6] = [0.0, -1.3, 1.2, 0.3, 0.8, 0.2];
+
+fn kr600_episode(world_from_base: Isometry3<f64>) -> Episode {
+    taught_episode(
+        &RobotModel::Kr600Fortec,
+        world_from_base,
+        &KR600_Q_TEACH,
+        &[
+            [0.3, 0.0, 0.0],
+            [0.3, 0.4, -0.3],
+            [-0.2, 0.4, -0.1],
+            [0.0, 0.0, 0.0],
+        ],
+    )
+}
+
+fn reach_joint_target(model: RobotModel, q0: &[f64], q1: &[f64]) {
+    let base = pose(
+        0.0,
+        0.0,
+        if model == RobotModel::Ur3 { 0.75 } else { 0.0 },
+        0.3,
+    );
+    let mut world = TwinWorld::from_scene(&arm_scene(&model, base, q0)).unwrap();
+    let traj = joint_move(&model, q0, q1, 0.5);
+    let report = world.execute_joint_trajectory("robot", &traj).unwrap();
+    assert!(report.outcome.is_completed(), "{:?}", report.outcome);
+    assert!(report.clamped_targets.is_empty());
+    let q = world.joint_positions("robot").unwrap();
+    for (a, b) in q.iter().zip(q1) {
+        assert!((a - b).abs() < 1e-3, "joint at {a}, target {b}");
+    }
+    let arm = ArmKinematics::for_model(&model).unwrap();
+    let tcp_target = base * arm.chain().fk(q1);
+    let tcp = world.tool_pose("robot").unwrap().unwrap();
+    let miss = (tcp.translation.vector - tcp_target.translation.vector).norm();
+    assert!(miss < 1e-3, "TCP {miss} m from the target");
+    assert!(report.tracking.tcp_rms_m <= 1e-3, "{:?}", report.tracking);
+    println!(
+        "{model}: {}",
+        serde_json::to_string(&report.tracking).unwrap()
+    );
+}
+
+#[test]
+fn ur3_reaches_a_joint_target() {
+    reach_joint_target(RobotModel::Ur3, &UR3_Q0, &[1.2, -1.0, 1.0, -2.0, -1.2, 0.8]);
+}
+
+#[test]
+fn kr600_reaches_a_joint_target() {
+    reach_joint_target(
+        RobotModel::Kr600Fortec,
+        &KR600_Q0,
+        &[1.0, -1.2, 1.0, 1.0, 0.8, 1.0],
+    );
+}
+
+fn replay_at(
+    model: &RobotModel,
+    episode: &Episode,
+    base: Isometry3<f64>,
+    q_start: &[f64],
+) -> ReplayReport {
+    let mut world = TwinWorld::from_scene(&arm_scene(model, base, q_start)).unwrap();
+    replay_episode(&mut world, episode, "robot", &ReplayOptions::default()).unwrap()
+}
+
+fn assert_tracked(report: &ReplayReport) {
+    assert!(report.outcome.is_completed(), "{:?}", report.outcome);
+    assert!(report.tracking.samples > 100);
+    assert!(
+        report.tracking.tcp_rms_m <= 1e-3,
+        "TCP RMS {} m",
+        report.tracking.tcp_rms_m
+    );
+    assert!(
+        report.world_tcp_rms_m.unwrap() <= 1e-3,
+        "world TCP RMS {:?} m",
+        report.world_tcp_rms_m
+    );
+}
+
+#[test]
+fn ur3_episode_is_tracked_within_a_millimetre() {
+    let base = pose(0.0, 0.25, 0.75, 0.0);
+    let episode = ur3_episode(base);
+    // Start away from q0: the replay drives there first.
+    let start = [0.3, -1.4, 1.3, -1.6, -1.5, 0.2];
+    let report = replay_at(&RobotModel::Ur3, &episode, base, &start);
+    assert_tracked(&report);
+    assert!(report.to_q0_tracking.as_ref().unwrap().samples > 0);
+    println!(
+        "UR3 replay: {}",
+        serde_json::to_string(&report.tracking).unwrap()
+    );
+}
+
+#[test]
+fn kr600_episode_is_tracked_within_a_millimetre() {
+    let base = pose(3.0, 0.0, 0.0, 0.0);
+    let episode = kr600_episode(base);
+    let report = replay_at(&RobotModel::Kr600Fortec, &episode, base, &KR600_Q0);
+    assert_tracked(&report);
+    println!(
+        "KR 600 replay: {}",
+        serde_json::to_string(&report.tracking).unwrap()
+    );
+}
+
+/// The same episode replayed at two base poses: the planned world TCP samples differ by
+/// exactly the base transform, and the twin lands on both within 1 mm.
+#[test]
+fn repositioned_episode_lands_on_the_transformed_targets() {
+    let recorded_at = pose(0.0, 0.25, 0.75, 0.0);
+    let moved_to = pose(1.5, -0.8, 0.9, 1.1);
+    let episode = ur3_episode(recorded_at);
+    let a = replay_at(&RobotModel::Ur3, &episode, recorded_at, &UR3_Q0);
+    let b = replay_at(&RobotModel::Ur3, &episode, moved_to, &UR3_Q0);
+    assert_tracked(&a);
+    assert_tracked(&b);
+    assert_eq!(a.world_tcp_targets.len(), b.world_tcp_targets.len());
+    let b_from_a = moved_to * recorded_at.inverse();
+    for (pa, pb) in a.world_tcp_targets.iter().zip(&b.world_tcp_targets) {
+        let mapped = b_from_a * Point3::from(*pa);
+        assert!((mapped - Point3::from(*pb)).norm() < 1e-9);
+    }
+    // Same joint motion in both places.
+    assert_eq!(a.tracking.samples, b.tracking.samples);
+}
+
+fn ur3_world() -> TwinWorld {
+    TwinWorld::from_scene(&arm_scene(
+        &RobotModel::Ur3,
+        pose(0.0, 0.0, 0.75, 0.0),
+        &UR3_Q0,
+    ))
+    .unwrap()
+}
+
+fn ur3_names() -> Vec<String> {
+    [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+fn points(rows: &[(f64, [f64; 6])]) -> JointTrajectory {
+    JointTrajectory {
+        joint_names: ur3_names(),
+        points: rows
+            .iter()
+            .map(|(t, q)| JointTrajectoryPoint {
+                time_from_start: *t,
+                positions: q.to_vec(),
+                velocities: vec![],
+                accelerations: vec![],
+            })
+            .collect(),
+    }
+}
+
+/// Targets beyond the elbow's ±π limit are clamped to it and listed, never silently.
+#[test]
+fn joint_targets_past_limits_are_clamped_and_reported() {
+    let mut world = ur3_world();
+    let mut past = UR3_Q0;
+    past[2] = 3.4; // elbow limit is π
+    let traj = points(&[(0.0, UR3_Q0), (3.0, past)]);
+    let report = world.execute_joint_trajectory("robot", &traj).unwrap();
+    assert!(report.outcome.is_completed(), "{:?}", report.outcome);
+    assert_eq!(report.clamped_targets.len(), 1);
+    let c = &report.clamped_targets[0];
+    assert_eq!(c.joint, "elbow_joint");
+    assert!((c.clamped_to - std::f64::consts::PI).abs() < 1e-12);
+    assert!((c.max_excess - (3.4 - std::f64::consts::PI)).abs() < 1e-9);
+    let q = world.joint_positions("robot").unwrap();
+    assert!(q[2] <= std::f64::consts::PI + 1e-3);
+    // The refusing policy aborts before moving.
+    let options = ExecutionOptions {
+        limit_policy: LimitPolicy::Abort,
+        ..Default::default()
+    };
+    let report = world
+        .execute_joint_trajectory_with("robot", &traj, &options, None)
+        .unwrap();
+    assert!(matches!(
+        report.outcome,
+        Outcome::Aborted {
+            reason: AbortReason::JointLimit { .. }
+        }
+    ));
+    assert_eq!(report.steps, 0);
+}
+
+#[test]
+fn nan_in_a_trajectory_aborts_without_moving() {
+    let mut world = ur3_world();
+    let mut bad = UR3_Q0;
+    bad[3] = f64::NAN;
+    let before = world.joint_positions("robot").unwrap();
+    let report = world
+        .execute_joint_trajectory("robot", &points(&[(0.0, UR3_Q0), (1.0, bad)]))
+        .unwrap();
+    assert!(matches!(
+        report.outcome,
+        Outcome::Aborted {
+            reason: AbortReason::NonFinite { .. }
+        }
+    ));
+    assert_eq!(report.steps, 0);
+    world.step_for(0.5);
+    let after = world.joint_positions("robot").unwrap();
+    for (a, b) in before.iter().zip(&after) {
+        assert!((a - b).abs() < 1e-4);
+    }
+    // A trajectory naming a joint the robot lacks is an error, not an abort.
+    let mut wrong = points(&[(0.0, UR3_Q0)]);
+    wrong.joint_names[0] = "no_such_joint".into();
+    assert!(matches!(
+        world.execute_joint_trajectory("robot", &wrong),
+        Err(PhysicsError::InvalidTrajectory { .. })
+    ));
+}
+
+#[test]
+fn an_episode_for_a_robot_not_in_the_scene_is_an_error() {
+    let mut world = ur3_world();
+    let episode = ur3_episode(pose(0.0, 0.0, 0.75, 0.0));
+    let err = replay_episode(&mut world, &episode, "ur3_2", &ReplayOptions::default()).unwrap_err();
+    assert!(matches!(err, PhysicsError::UnknownRobot { .. }), "{err}");
+    let kr = kr600_episode(pose(3.0, 0.0, 0.0, 0.0));
+    let err = replay_episode(&mut world, &kr, "robot", &ReplayOptions::default()).unwrap_err();
+    assert!(matches!(err, PhysicsError::ModelMismatch { .. }), "{err}");
+}
+
+#[test]
+fn a_base_off_every_surface_is_an_error() {
+    // A UR3 floating 0.4 m above the floor, no table under it.
+    let scene = single_robot_scene(RobotModel::Ur3, pose(0.0, 0.0, 0.4, 0.0), UR3_Q0.to_vec());
+    let err = TwinWorld::from_scene(&scene)
+        .err()
+        .expect("must be refused");
+    assert!(matches!(err, PhysicsError::BaseOffSurface { .. }), "{err}");
+    // Beyond the floor's extent.
+    let scene = single_robot_scene(RobotModel::Kr600Fortec, pose(15.0, 0.0, 0.0, 0.0), vec![]);
+    assert!(matches!(
+        TwinWorld::from_scene(&scene),
+        Err(PhysicsError::BaseOffSurface { .. })
+    ));
+}
+
+/// Same inputs, same result: two replays in fresh worlds give identical reports.
+#[test]
+fn replay_is_deterministic() {
+    let base = pose(0.0, 0.25, 0.75, 0.0);
+    let episode = ur3_episode(base);
+    let a = replay_at(
+        &RobotModel::Ur3,
+        &episode,
+        base,
+        &[0.3, -1.4, 1.3, -1.6, -1.5, 0.2],
+    );
+    let b = replay_at(
+        &RobotModel::Ur3,
+        &episode,
+        base,
+        &[0.3, -1.4, 1.3, -1.6, -1.5, 0.2],
+    );
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+}
+
+/// Lowering the arm into its own table stops at the first contact, naming link and table.
+#[test]
+fn a_collision_aborts_and_names_the_link() {
+    let mut world = ur3_world();
+    let down = [0.0, 0.3, 0.0, 0.0, 0.0, 0.0]; // the stretched arm tilted down into the top
+    let traj = joint_move(&RobotModel::Ur3, &UR3_Q0, &down, 0.5);
+    let report = world.execute_joint_trajectory("robot", &traj).unwrap();
+    println!("{:?} after {} s", report.outcome, report.simulated_s);
+    match &report.outcome {
+        Outcome::Aborted {
+            reason: AbortReason::Collision { link, with },
+        } => {
+            assert_eq!(with, "surface:bench");
+            assert!(!link.is_empty());
+        }
+        other => panic!("expected a collision, got {other:?}"),
+    }
+    assert!(report.simulated_s < traj.duration());
+    // It holds where it stopped.
+    let stopped = world.joint_positions("robot").unwrap();
+    world.step_for(0.5);
+    let later = world.joint_positions("robot").unwrap();
+    assert!(
+        stopped
+            .iter()
+            .zip(&later)
+            .all(|(a, b)| (a - b).abs() < 2e-3)
+    );
+}
+
+/// A NaN waypoint in an episode ends the replay as aborted (non-finite), never a panic.
+#[test]
+fn an_episode_with_nan_aborts() {
+    let mut world = ur3_world();
+    let mut episode = ur3_episode(pose(0.0, 0.0, 0.75, 0.0));
+    if let orcestra_plan::EpisodeWaypoints::Tcp(w) = &mut episode.waypoints {
+        w[1].position[2] = f64::NAN;
+    }
+    let report = replay_episode(&mut world, &episode, "robot", &ReplayOptions::default()).unwrap();
+    assert!(matches!(
+        report.outcome,
+        Outcome::Aborted {
+            reason: AbortReason::NonFinite { .. }
+        }
+    ));
+    assert_eq!(report.steps, 0);
+}

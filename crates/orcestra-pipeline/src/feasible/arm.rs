@@ -1,0 +1,208 @@
+//! `feasible_e` for manipulators: reach, obstacles at the targets, the IK pre-solve of the
+//! whole spline from the arm's current joints, and the arm swept along the trajectory.
+
+use nalgebra::Point3;
+use orcestra_kinematics::ik::ArmKinematics;
+use orcestra_kinematics::presolve::{
+    PresolveError, PresolveOptions, TcpWaypoint, presolve_arm_path,
+};
+use orcestra_kinematics::reach::reach_check;
+use orcestra_plan::{PlacedRobot, RejectionReason, WorldTcpTarget};
+
+use super::sweep::{self, SweepSpec};
+use crate::preview::Preview;
+use crate::scene_model::SceneModel;
+
+/// Depth beyond which a target point counts as inside an obstacle, m (a target on an
+/// object's top face is fine; one 2 cm inside a table is not).
+pub const INSIDE_OBSTACLE_DEPTH_M: f64 = 0.01;
+
+/// Spacing of the swept collision checks along the TCP path, m.
+pub const SWEEP_SPACING_M: f64 = 0.01;
+
+/// The arm of a placed robot: built-in closed form or the URDF's chain.
+pub fn arm_of(model: &SceneModel, robot: &PlacedRobot) -> Result<ArmKinematics, RejectionReason> {
+    let description = model.description(&robot.id);
+    let result = match description {
+        Some(d) => ArmKinematics::from_description(&robot.model, d),
+        None => ArmKinematics::for_model(&robot.model),
+    };
+    result.map_err(|e| RejectionReason::IkFailed {
+        index: 0,
+        detail: format!("no arm kinematics: {e}"),
+    })
+}
+
+/// Checks an arm plan; the preview on success.
+pub fn check(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+    playback_rate: f64,
+) -> Result<Preview, Vec<RejectionReason>> {
+    let arm = arm_of(model, robot).map_err(|r| vec![r])?;
+    let base_from_world = robot.world_from_base.inverse();
+    let mut reasons = Vec::new();
+    let mut waypoints = Vec::with_capacity(world_targets.len());
+    for (index, target) in world_targets.iter().enumerate() {
+        let world = Point3::from(target.position);
+        let base = base_from_world * world;
+        let reach = reach_check(&arm, &base);
+        if !reach.reachable {
+            reasons.push(RejectionReason::Unreachable {
+                index,
+                distance: reach.distance_outside,
+            });
+        }
+        if let Some((tag, depth)) = model.colliders().deepest_containing(&world, |tag| {
+            matches!(tag, orcestra_grounding::ColliderTag::Robot { id, .. } if id == &robot.id)
+        }) && depth > INSIDE_OBSTACLE_DEPTH_M
+        {
+            reasons.push(RejectionReason::InsideObstacle {
+                index,
+                obstacle: sweep::tag_text(&tag),
+            });
+        }
+        waypoints.push(TcpWaypoint {
+            position: base,
+            orientation: target.orientation.map(|[x, y, z, w]| {
+                let world_q =
+                    nalgebra::UnitQuaternion::new_normalize(nalgebra::Quaternion::new(w, x, y, z));
+                base_from_world.rotation * world_q
+            }),
+        });
+    }
+    if !reasons.is_empty() {
+        return Err(reasons);
+    }
+
+    let q_start = model.current_joints(robot);
+    let options = PresolveOptions {
+        playback_rate,
+        ..PresolveOptions::default()
+    };
+    let chain = arm.chain();
+    let path = presolve_arm_path(&arm, &q_start, &waypoints, &options)
+        .map_err(|e| vec![presolve_reason(&e, chain.joint_names(), chain.limits())])?;
+
+    // Sweep the arm along the trajectory against the scene and itself.
+    let description = model.description(&robot.id).ok_or_else(|| {
+        vec![RejectionReason::NotPlaced {
+            robot_id: robot.id.clone(),
+        }]
+    })?;
+    if description.dof() != chain.dof() {
+        return Err(vec![RejectionReason::IkFailed {
+            index: 0,
+            detail: format!(
+                "the arm chain has {} joints but the robot {}: cannot sweep it",
+                chain.dof(),
+                description.dof()
+            ),
+        }]);
+    }
+    let moving = sweep::links_below_first_movable(description);
+    let spec = SweepSpec {
+        self_pairs: sweep::self_collision_pairs(description, &q_start, &moving),
+        moving_links: moving,
+    };
+    let mut last_checked_s = f64::NEG_INFINITY;
+    let count = path.trajectory.points.len();
+    for (sample, point) in path.trajectory.points.iter().enumerate() {
+        let s = path.arc_length.get(sample).copied().unwrap_or(0.0);
+        if s - last_checked_s < SWEEP_SPACING_M && sample + 1 != count {
+            continue;
+        }
+        last_checked_s = s;
+        let poses = model
+            .world_link_poses(robot, chain.base_link(), &point.positions)
+            .map_err(|e| {
+                vec![RejectionReason::IkFailed {
+                    index: 0,
+                    detail: e.to_string(),
+                }]
+            })?;
+        if let Some(reason) =
+            sweep::check_configuration(model, robot, description, &poses, &spec, sample)
+        {
+            return Err(vec![reason]);
+        }
+    }
+
+    let world_tcp_path = path
+        .trajectory
+        .points
+        .iter()
+        .map(|p| {
+            let t = (robot.world_from_base * chain.fk(&p.positions))
+                .translation
+                .vector;
+            [t.x, t.y, t.z]
+        })
+        .collect();
+    Ok(Preview::Arm {
+        robot_id: robot.id.clone(),
+        duration_s: path.duration,
+        peak_joint_speed_rad_s: path.peak_joint_speed,
+        joint_trajectory: path.trajectory,
+        world_tcp_path,
+        world_targets: world_targets.iter().map(|t| t.position).collect(),
+    })
+}
+
+/// Maps a pre-solve failure to the validation report's reasons.
+pub fn presolve_reason(
+    e: &PresolveError,
+    joint_names: &[String],
+    limits: &[orcestra_robot_model::JointLimits],
+) -> RejectionReason {
+    let name = |j: usize| {
+        joint_names
+            .get(j)
+            .cloned()
+            .unwrap_or_else(|| format!("joint {j}"))
+    };
+    match e {
+        PresolveError::Unreachable { waypoint, distance } => RejectionReason::Unreachable {
+            index: *waypoint,
+            distance: *distance,
+        },
+        PresolveError::WaypointUnsolvable { waypoint, source } => RejectionReason::IkFailed {
+            index: *waypoint,
+            detail: source.to_string(),
+        },
+        PresolveError::IkFailed {
+            waypoint_index,
+            sample,
+            source,
+        } => RejectionReason::IkFailed {
+            index: *waypoint_index,
+            detail: format!("at path sample {sample}: {source}"),
+        },
+        PresolveError::Discontinuity {
+            sample,
+            joint,
+            jump,
+            ..
+        } => RejectionReason::Discontinuity {
+            sample: *sample,
+            joint: name(*joint),
+            jump: *jump,
+        },
+        PresolveError::JointLimit { joint, value, .. } => {
+            let l = limits.get(*joint);
+            RejectionReason::JointLimit {
+                joint: name(*joint),
+                value: *value,
+                lower: l.map_or(0.0, |l| l.lower),
+                upper: l.map_or(0.0, |l| l.upper),
+            }
+        }
+        PresolveError::NonFinite { waypoint } => RejectionReason::NonFinite { index: *waypoint },
+        PresolveError::EmptyPath => RejectionReason::EmptyPlan,
+        other => RejectionReason::IkFailed {
+            index: 0,
+            detail: other.to_string(),
+        },
+    }
+}

@@ -1,0 +1,309 @@
+//! `feasible_e` for the humanoid: every hand target reached by the arm's IK (position only,
+//! from the torso), the reach executed as joint-space moves between those solutions, the
+//! arm swept against the scene, and balance — the whole-body centre of mass projected on the
+//! floor inside the feet's support polygon with a margin — at every target.
+
+use nalgebra::{Isometry3, Point3};
+use orcestra_kinematics::humanoid::{G1_ARM_BASE_LINK, g1_arm_from_description, g1_arm_indices};
+use orcestra_kinematics::ik::{IkOptions, IkTarget};
+use orcestra_kinematics::presolve::joint_trajectory_to_start;
+use orcestra_kinematics::reach::reach_check;
+use orcestra_plan::{Hand, JointTrajectory, JointTrajectoryPoint, PlacedRobot, RejectionReason};
+use orcestra_robot_model::{Geometry, RobotDescription};
+
+use super::sweep::{self, SweepSpec};
+use crate::preview::Preview;
+use crate::scene_model::SceneModel;
+
+/// The ready pose the hand passes through before reaching, in the torso frame: forward of
+/// the shoulder, to its side, and up, m.
+pub const READY_FORWARD_M: f64 = 0.15;
+/// Sideways offset of the ready pose (towards the reaching hand's side), m.
+pub const READY_SIDE_M: f64 = 0.05;
+/// Height of the ready pose above the torso frame, m.
+pub const READY_UP_M: f64 = 0.25;
+
+/// IK settings of the humanoid's reach: the 7-DoF arm is solved numerically offline, so it
+/// gets a larger budget than an interactive solve.
+fn humanoid_ik_options() -> IkOptions {
+    IkOptions {
+        timeout: std::time::Duration::from_millis(50),
+        ..IkOptions::default()
+    }
+}
+
+/// How far above each hand target the reach passes first, m.
+pub const PRE_REACH_RISE_M: f64 = 0.1;
+
+/// Smallest distance of the projected centre of mass inside the support polygon, m.
+pub const REQUIRED_BALANCE_MARGIN_M: f64 = 0.02;
+
+/// Checks a humanoid reach; the preview on success.
+pub fn check(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    hand: Hand,
+    world_targets: &[[f64; 3]],
+    playback_rate: f64,
+) -> Result<Preview, Vec<RejectionReason>> {
+    let description = model.description(&robot.id).ok_or_else(|| {
+        vec![RejectionReason::NotPlaced {
+            robot_id: robot.id.clone(),
+        }]
+    })?;
+    let fail = |detail: String| vec![RejectionReason::IkFailed { index: 0, detail }];
+    let arm = g1_arm_from_description(description, hand).map_err(|e| fail(e.to_string()))?;
+    let chain = arm.chain();
+    let indices = g1_arm_indices(hand);
+    let q_full = model.current_joints(robot);
+    description
+        .check_joint_vector(&q_full)
+        .map_err(|e| fail(e.to_string()))?;
+    let root = description.links[description.root_link].name.clone();
+    let world_poses = model
+        .world_link_poses(robot, &root, &q_full)
+        .map_err(|e| fail(e.to_string()))?;
+    let torso = description
+        .link_id(G1_ARM_BASE_LINK)
+        .map_err(|e| fail(e.to_string()))?;
+    let torso_from_world = world_poses[torso].inverse();
+
+    // IK for every target, each seeded from the previous solution. The hand first goes to a
+    // ready pose in front of the shoulder (the way a person lifts a hand before reaching), so
+    // the joint-space moves do not sweep the hand up through the table it reaches over.
+    let mut reasons = Vec::new();
+    let mut configurations = vec![q_full.clone()];
+    let mut seed: Vec<f64> = indices.iter().map(|&i| q_full[i]).collect();
+    let side = if hand == Hand::Left { 1.0 } else { -1.0 };
+    let ready = Point3::new(READY_FORWARD_M, side * READY_SIDE_M, READY_UP_M);
+    let mut torso_from_palm_rotation = None;
+    if let Ok(q_arm) = arm.solve(&IkTarget::Position(ready), &seed, &humanoid_ik_options()) {
+        let mut q = q_full.clone();
+        for (&i, &v) in indices.iter().zip(&q_arm) {
+            q[i] = v;
+        }
+        torso_from_palm_rotation = Some(chain.fk(&q_arm).rotation);
+        seed = q_arm;
+        configurations.push(q);
+    }
+    // The hand keeps the ready pose's orientation through the reach where the arm allows
+    // (position only otherwise), so it arrives palm-first instead of dangling into the target.
+    let solve = |point: Point3<f64>, seed: &[f64]| {
+        torso_from_palm_rotation
+            .and_then(|rotation| {
+                let pose = nalgebra::Isometry3::from_parts(point.coords.into(), rotation);
+                arm.solve(&IkTarget::Pose(pose), seed, &humanoid_ik_options())
+                    .ok()
+            })
+            .map_or_else(
+                || arm.solve(&IkTarget::Position(point), seed, &humanoid_ik_options()),
+                Ok,
+            )
+    };
+    let mut target_configurations = Vec::new();
+    for (index, target) in world_targets.iter().enumerate() {
+        let torso_target = torso_from_world * Point3::from(*target);
+        // Come down onto each target from above, like the arms' approach offsets.
+        let above =
+            torso_from_world * Point3::new(target[0], target[1], target[2] + PRE_REACH_RISE_M);
+        if let Ok(q_arm) = solve(above, &seed) {
+            let mut q = q_full.clone();
+            for (&i, &v) in indices.iter().zip(&q_arm) {
+                q[i] = v;
+            }
+            seed = q_arm;
+            configurations.push(q);
+        }
+        let reach = reach_check(&arm, &torso_target);
+        if !reach.reachable {
+            reasons.push(RejectionReason::Unreachable {
+                index,
+                distance: reach.distance_outside,
+            });
+            continue;
+        }
+        match solve(torso_target, &seed) {
+            Ok(q_arm) => {
+                let mut q = q_full.clone();
+                for (&i, &v) in indices.iter().zip(&q_arm) {
+                    q[i] = v;
+                }
+                seed = q_arm;
+                target_configurations.push((index, configurations.len()));
+                configurations.push(q);
+            }
+            Err(e) => reasons.push(RejectionReason::IkFailed {
+                index,
+                detail: e.to_string(),
+            }),
+        }
+    }
+    if !reasons.is_empty() {
+        return Err(reasons);
+    }
+
+    // Balance at every target configuration.
+    let mut min_margin = f64::INFINITY;
+    for &(index, c) in &target_configurations {
+        let margin = balance_margin(model, robot, description, &configurations[c]).map_err(fail)?;
+        min_margin = min_margin.min(margin);
+        if margin < REQUIRED_BALANCE_MARGIN_M {
+            reasons.push(RejectionReason::Unbalanced {
+                index,
+                margin: REQUIRED_BALANCE_MARGIN_M - margin,
+            });
+        }
+    }
+    if !reasons.is_empty() {
+        return Err(reasons);
+    }
+
+    // Joint-space moves between the solutions over all joints (only the arm's change).
+    let names: Vec<String> = description
+        .movable_joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let limits = description.movable_joint_limits();
+    let mut trajectory = JointTrajectory {
+        joint_names: names.clone(),
+        points: Vec::new(),
+    };
+    for pair in configurations.windows(2) {
+        let segment = joint_trajectory_to_start(&names, &pair[0], &pair[1], &limits, playback_rate)
+            .map_err(|e| fail(e.to_string()))?;
+        let offset = trajectory.duration();
+        let skip = usize::from(!trajectory.points.is_empty());
+        trajectory
+            .points
+            .extend(
+                segment
+                    .points
+                    .into_iter()
+                    .skip(skip)
+                    .map(|p| JointTrajectoryPoint {
+                        time_from_start: p.time_from_start + offset,
+                        ..p
+                    }),
+            );
+    }
+
+    // Sweep the arm's links against the scene.
+    let arm_links: Vec<usize> = sweep::links_below_first_movable(description)
+        .into_iter()
+        .filter(|&l| is_below_any(description, l, &chain.joint_names()[..1]))
+        .collect();
+    let spec = SweepSpec {
+        moving_links: arm_links,
+        self_pairs: Vec::new(),
+    };
+    let hand_link = description
+        .link_id(chain.tip_link())
+        .map_err(|e| fail(e.to_string()))?;
+    let mut world_hand_path = Vec::with_capacity(trajectory.points.len());
+    for (sample, point) in trajectory.points.iter().enumerate() {
+        let poses = model
+            .world_link_poses(robot, &root, &point.positions)
+            .map_err(|e| fail(e.to_string()))?;
+        let h = poses[hand_link].translation.vector;
+        world_hand_path.push([h.x, h.y, h.z]);
+        if sample % 4 == 0 || sample + 1 == trajectory.points.len() {
+            if let Some(reason) =
+                sweep::check_configuration(model, robot, description, &poses, &spec, sample)
+            {
+                return Err(vec![reason]);
+            }
+        }
+    }
+    Ok(Preview::Humanoid {
+        robot_id: robot.id.clone(),
+        hand,
+        duration_s: trajectory.duration(),
+        joint_trajectory: trajectory,
+        world_hand_path,
+        world_targets: world_targets.to_vec(),
+        min_balance_margin_m: min_margin,
+    })
+}
+
+/// Whether `link` hangs below the joint named `joint_names[0]` (the arm's first joint).
+fn is_below_any(description: &RobotDescription, mut link: usize, joint_names: &[String]) -> bool {
+    while let Some(j) = description.links[link].parent_joint {
+        if joint_names.iter().any(|n| n == &description.joints[j].name) {
+            return true;
+        }
+        link = description.joints[j].parent_link;
+    }
+    false
+}
+
+/// Signed distance of the projected whole-body centre of mass inside the support polygon
+/// of the feet (positive inside), m.
+pub fn balance_margin(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    description: &RobotDescription,
+    q: &[f64],
+) -> Result<f64, String> {
+    let root = description.links[description.root_link].name.clone();
+    let poses = model
+        .world_link_poses(robot, &root, q)
+        .map_err(|e| e.to_string())?;
+    let (mut mass, mut moment) = (0.0, nalgebra::Vector3::zeros());
+    for (link, pose) in description.links.iter().zip(&poses) {
+        if let Some(inertial) = &link.inertial {
+            mass += inertial.mass;
+            moment += inertial.mass * (pose * inertial.link_from_com).translation.vector;
+        }
+    }
+    if mass <= 0.0 {
+        return Err("the robot has no mass".into());
+    }
+    let com = moment / mass;
+    // Support points: the lowest points of all collision shapes near the lowest height.
+    let mut points: Vec<[f64; 3]> = Vec::new();
+    for (link, pose) in description.links.iter().zip(&poses) {
+        for shape in &link.collisions {
+            points.extend(bottom_corners(
+                &shape.geometry,
+                &(pose * shape.link_from_shape),
+            ));
+        }
+    }
+    let lowest = points.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+    let contact: Vec<[f64; 2]> = points
+        .iter()
+        .filter(|p| p[2] <= lowest + 0.01)
+        .map(|p| [p[0], p[1]])
+        .collect();
+    let hull = orcestra_physics::humanoid::convex_hull(&contact);
+    Ok(orcestra_physics::humanoid::signed_distance_inside(
+        &hull,
+        [com.x, com.y],
+    ))
+}
+
+/// Corners of a shape's bounding box in the world (spheres and cylinders by their boxes).
+fn bottom_corners(geometry: &Geometry, world_from_shape: &Isometry3<f64>) -> Vec<[f64; 3]> {
+    let h = match geometry {
+        Geometry::Box { half_extents } => *half_extents,
+        Geometry::Sphere { radius } => nalgebra::Vector3::repeat(*radius),
+        Geometry::Cylinder { radius, length } => {
+            nalgebra::Vector3::new(*radius, *radius, length / 2.0)
+        }
+        Geometry::Capsule { radius, length } => {
+            nalgebra::Vector3::new(*radius, *radius, length / 2.0 + radius)
+        }
+        Geometry::Mesh { .. } => return Vec::new(),
+    };
+    let mut out = Vec::with_capacity(8);
+    for sx in [-1.0, 1.0] {
+        for sy in [-1.0, 1.0] {
+            for sz in [-1.0, 1.0] {
+                let p = world_from_shape * Point3::new(sx * h.x, sy * h.y, sz * h.z);
+                out.push([p.x, p.y, p.z]);
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,59 @@
+//! `feasible_e(P)`: is the plan realisable by this embodiment? Each embodiment has its own
+//! check; each returns either the preview (the exact motion that will run) or every reason
+//! it is not realisable.
+//!
+//! - Manipulators ([`arm`]): reach of every waypoint, no waypoint inside an obstacle, the IK
+//!   pre-solve of the whole spline (continuity, joint limits, time parameterisation), and
+//!   the arm swept along the trajectory against the scene and itself.
+//! - Mobile base ([`base`]): route points on the floor area and outside obstacles, the
+//!   go-to-goal controller's predicted path, and the base footprint swept along it.
+//! - Humanoid ([`humanoid`]): reach and IK of every hand target, the arm swept against the
+//!   scene, and balance (centre of mass inside the feet's support polygon) at every target.
+
+pub mod arm;
+pub mod base;
+pub mod humanoid;
+mod sweep;
+
+use orcestra_plan::{MetricPlan, PlanMotion, RejectionReason};
+
+use crate::preview::Preview;
+use crate::scene_model::SceneModel;
+
+/// Outcome of `feasible_e`.
+#[derive(Debug, Clone)]
+pub enum Feasibility {
+    /// Realisable: the motion that will run.
+    Feasible(Box<Preview>),
+    /// Not realisable, with every reason found.
+    Infeasible(Vec<RejectionReason>),
+}
+
+/// Checks a plan whose robot is placed, whose kind suits the robot and whose waypoints are
+/// finite (validation checks those first).
+pub fn check(model: &SceneModel, plan: &MetricPlan) -> Feasibility {
+    if plan.waypoint_count() == 0 {
+        return Feasibility::Infeasible(vec![RejectionReason::EmptyPlan]);
+    }
+    let Some(robot) = model.scene().robot(&plan.robot_id) else {
+        return Feasibility::Infeasible(vec![RejectionReason::NotPlaced {
+            robot_id: plan.robot_id.clone(),
+        }]);
+    };
+    let result = match &plan.motion {
+        PlanMotion::ArmTcpPath { world_tcp_targets } => {
+            arm::check(model, robot, world_tcp_targets, plan.playback_rate)
+        }
+        PlanMotion::BaseRoute { world_route_points } => {
+            base::check(model, robot, world_route_points, plan.playback_rate)
+        }
+        PlanMotion::HumanoidReach {
+            hand,
+            world_hand_targets,
+        } => humanoid::check(model, robot, *hand, world_hand_targets, plan.playback_rate),
+    };
+    match result {
+        Ok(preview) => Feasibility::Feasible(Box::new(preview)),
+        Err(reasons) => Feasibility::Infeasible(reasons),
+    }
+}

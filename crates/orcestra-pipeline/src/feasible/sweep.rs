@@ -1,0 +1,155 @@
+//! Swept collision checks of a robot's links along sampled configurations, against the
+//! scene's colliders and against its own other links.
+
+use nalgebra::Isometry3;
+use orcestra_grounding::{ColliderTag, geometries_overlap};
+use orcestra_plan::{PlacedRobot, RejectionReason};
+use orcestra_robot_model::{LinkId, RobotDescription};
+
+use crate::scene_model::SceneModel;
+
+/// Which links to check against the scene and which pairs against each other. Nothing may
+/// touch: the physics twin aborts on any contact of a moving link, so validation predicts
+/// exactly that.
+pub struct SweepSpec {
+    /// Links checked against the scene (the moving ones).
+    pub moving_links: Vec<LinkId>,
+    /// Pairs of links checked against each other.
+    pub self_pairs: Vec<(LinkId, LinkId)>,
+}
+
+/// Links that move when any of the movable joints in `joints` moves: the subtree below the
+/// first movable joint of the robot.
+pub fn links_below_first_movable(description: &RobotDescription) -> Vec<LinkId> {
+    (0..description.links.len())
+        .filter(|&l| {
+            let mut link = l;
+            while let Some(j) = description.links[link].parent_joint {
+                if description.joints[j].kind.is_movable() {
+                    return true;
+                }
+                link = description.joints[j].parent_link;
+            }
+            false
+        })
+        .filter(|&l| !description.links[l].collisions.is_empty())
+        .collect()
+}
+
+/// The rigid body a link belongs to: the nearest ancestor (or itself) whose parent joint
+/// is movable, or the root. Links of one body never collide with each other.
+fn body_of(description: &RobotDescription, mut link: LinkId) -> LinkId {
+    while let Some(j) = description.links[link].parent_joint {
+        if description.joints[j].kind.is_movable() {
+            return link;
+        }
+        link = description.joints[j].parent_link;
+    }
+    link
+}
+
+/// Pairs of links with collision geometry that may be checked against each other: on
+/// different bodies, not adjacent (directly jointed bodies touch by design), and not already
+/// overlapping at `q_reference` (shapes that overlap at rest are modelling slack, like
+/// MoveIt's "default" disabled pairs).
+pub fn self_collision_pairs(
+    description: &RobotDescription,
+    q_reference: &[f64],
+    links: &[LinkId],
+) -> Vec<(LinkId, LinkId)> {
+    let poses = match description.link_poses(q_reference) {
+        Ok(p) => p,
+        Err(_) => return Vec::new(),
+    };
+    let parent_body = |body: LinkId| {
+        description.links[body]
+            .parent_joint
+            .map(|j| body_of(description, description.joints[j].parent_link))
+    };
+    let mut pairs = Vec::new();
+    for (i, &a) in links.iter().enumerate() {
+        for &b in &links[i + 1..] {
+            let (ba, bb) = (body_of(description, a), body_of(description, b));
+            if ba == bb || parent_body(ba) == Some(bb) || parent_body(bb) == Some(ba) {
+                continue;
+            }
+            if links_overlap(description, a, &poses[a], b, &poses[b]) {
+                continue;
+            }
+            pairs.push((a, b));
+        }
+    }
+    pairs
+}
+
+fn links_overlap(
+    description: &RobotDescription,
+    a: LinkId,
+    world_from_a: &Isometry3<f64>,
+    b: LinkId,
+    world_from_b: &Isometry3<f64>,
+) -> bool {
+    description.links[a].collisions.iter().any(|sa| {
+        description.links[b].collisions.iter().any(|sb| {
+            geometries_overlap(
+                &sa.geometry,
+                &(world_from_a * sa.link_from_shape),
+                &sb.geometry,
+                &(world_from_b * sb.link_from_shape),
+            )
+        })
+    })
+}
+
+/// Text for a collider in reasons: `table_a`, `orange cube`, `robot kr600/link_2`.
+pub fn tag_text(tag: &ColliderTag) -> String {
+    match tag {
+        ColliderTag::Object { label } => label.clone(),
+        ColliderTag::Surface { id } => id.clone(),
+        ColliderTag::Robot { id, link } => format!("robot {id}/{link}"),
+    }
+}
+
+/// Checks one configuration's world link poses; the first collision found as a reason.
+pub fn check_configuration(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    description: &RobotDescription,
+    world_from_links: &[Isometry3<f64>],
+    spec: &SweepSpec,
+    sample: usize,
+) -> Option<RejectionReason> {
+    for &link in &spec.moving_links {
+        for shape in &description.links[link].collisions {
+            let world_from_shape = world_from_links[link] * shape.link_from_shape;
+            let hit = model.colliders().first_overlap(
+                &shape.geometry,
+                &world_from_shape,
+                |tag| matches!(tag, ColliderTag::Robot { id, .. } if id == &robot.id),
+            );
+            if let Some(tag) = hit {
+                return Some(RejectionReason::Collision {
+                    sample,
+                    link: description.links[link].name.clone(),
+                    with: tag_text(&tag),
+                });
+            }
+        }
+    }
+    for &(a, b) in &spec.self_pairs {
+        if links_overlap(
+            description,
+            a,
+            &world_from_links[a],
+            b,
+            &world_from_links[b],
+        ) {
+            return Some(RejectionReason::Collision {
+                sample,
+                link: description.links[a].name.clone(),
+                with: format!("own link {}", description.links[b].name),
+            });
+        }
+    }
+    None
+}

@@ -1,0 +1,60 @@
+//! The shared plan pipeline — the heart of orcestra: every plan, taught or spoken, becomes
+//! a typed [`orcestra_plan::MetricPlan`] that is grounded, validated against the twin
+//! (eq. 4 of the seed), previewed, optionally edited, confirmed by the operator and only then
+//! executed on the physics twin.
+//!
+//! "VLM output is a proposal to be grounded and verified on a co-located twin, not a direct
+//! command to the physical robot." The stages are types ([`lifecycle`]): only a
+//! [`Confirmed`] plan can execute, and only a [`Validated`] one can be confirmed.
+//! Every transition goes to the [`SessionLog`] and to `tracing`.
+//!
+//! Front ends (CLI, desktop, headset, gateway) call this crate; they never call physics or
+//! IK directly.
+
+pub mod feasible;
+pub mod language;
+pub mod lifecycle;
+pub mod log;
+mod pipeline;
+pub mod preview;
+pub mod replay;
+pub mod scene_model;
+pub mod validate;
+
+pub use lifecycle::{
+    Confirmed, LanguageEvidence, Proposal, Rejected, Validated, Validation, WaypointEdit,
+    WaypointGrounding,
+};
+pub use log::{LogEntry, PlanId, SessionLog, Stage};
+/// The twin's reports, as front ends see them.
+pub use orcestra_physics::{ExecutionReport, ReplayReport};
+pub use pipeline::{Cancellable, Editable, Execution, Pipeline, PipelineOptions};
+pub use preview::Preview;
+pub use replay::{Placement, replay_in_scene};
+pub use scene_model::SceneModel;
+
+/// Why a pipeline session could not be set up or a step could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The scene's colliders could not be built.
+    #[error("scene cannot be modelled")]
+    Grounding(#[from] orcestra_grounding::GroundingError),
+    /// A robot's description could not be loaded.
+    #[error("robot model cannot be loaded")]
+    Model(#[from] orcestra_robot_model::ModelError),
+    /// A placed robot has no description (custom URDF missing).
+    #[error("no kinematic description for `{0}`")]
+    NoDescription(String),
+    /// The robot is not in the scene.
+    #[error("robot `{0}` is not in the scene")]
+    NotInScene(String),
+    /// An option out of range.
+    #[error("invalid option: {0}")]
+    InvalidOption(String),
+    /// A waypoint edit that does not fit the plan.
+    #[error("invalid edit: {0}")]
+    InvalidEdit(String),
+    /// The twin refused or failed the execution.
+    #[error("execution on the twin failed")]
+    Physics(#[from] orcestra_physics::PhysicsError),
+}

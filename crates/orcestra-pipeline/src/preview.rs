@@ -1,0 +1,73 @@
+//! The preview: exactly what will run if the operator confirms, ready to render.
+
+use orcestra_plan::{BaseRoute, Hand, JointTrajectory};
+use serde::Serialize;
+
+/// The motion a validated plan will execute, sample for sample.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Preview {
+    /// A manipulator's pre-solved joint trajectory.
+    Arm {
+        /// Robot id.
+        robot_id: String,
+        /// The joint trajectory the drives will track (starts at the robot's current joints).
+        joint_trajectory: JointTrajectory,
+        /// World TCP position of every trajectory point, m.
+        world_tcp_path: Vec<[f64; 3]>,
+        /// The plan's waypoints, world, m.
+        world_targets: Vec<[f64; 3]>,
+        /// Duration at the plan's rate, s.
+        duration_s: f64,
+        /// Largest joint speed, rad/s.
+        peak_joint_speed_rad_s: f64,
+    },
+    /// A mobile base's route and the predicted path of the go-to-goal controller.
+    Base {
+        /// Robot id.
+        robot_id: String,
+        /// The route the controller drives.
+        route: BaseRoute,
+        /// Predicted base poses `[x, y, yaw]` along the way.
+        predicted_path: Vec<[f64; 3]>,
+        /// Predicted duration, s.
+        duration_s: f64,
+    },
+    /// A humanoid hand reach: the full-body joint trajectory (arm joints move, the rest hold).
+    Humanoid {
+        /// Robot id.
+        robot_id: String,
+        /// Which hand.
+        hand: Hand,
+        /// The joint trajectory over all of the humanoid's joints, in model order.
+        joint_trajectory: JointTrajectory,
+        /// World hand position of every trajectory point, m.
+        world_hand_path: Vec<[f64; 3]>,
+        /// The plan's targets, world, m.
+        world_targets: Vec<[f64; 3]>,
+        /// Smallest balance margin along the reach (CoM inside the support polygon), m.
+        min_balance_margin_m: f64,
+        /// Duration, s.
+        duration_s: f64,
+    },
+}
+
+impl Preview {
+    /// The robot the preview moves.
+    pub fn robot_id(&self) -> &str {
+        match self {
+            Preview::Arm { robot_id, .. }
+            | Preview::Base { robot_id, .. }
+            | Preview::Humanoid { robot_id, .. } => robot_id,
+        }
+    }
+
+    /// Duration of the motion, s.
+    pub fn duration_s(&self) -> f64 {
+        match self {
+            Preview::Arm { duration_s, .. }
+            | Preview::Base { duration_s, .. }
+            | Preview::Humanoid { duration_s, .. } => *duration_s,
+        }
+    }
+}

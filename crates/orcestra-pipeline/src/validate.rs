@@ -1,0 +1,161 @@
+//! Validation, the seed's eq. (4):
+//! `VALID(P) = placed(r) ∧ kind(k,e) ∧ grounded_τ({g_j}) ∧ finite({w_j}) ∧ feasible_e(P) ∧ ¬α`.
+//!
+//! Every condition is evaluated and reported with typed reasons, not only the first failure.
+//! `feasible_e` needs a placed robot of the right kind and finite, grounded waypoints; when
+//! those fail it is reported as skipped, with the reason why. Manual plans run through the
+//! same function: their `grounded_τ` holds trivially.
+
+use orcestra_plan::{Condition, Embodiment, MetricPlan, RejectionReason, Scene, ValidationReport};
+
+use crate::feasible::{self, Feasibility};
+use crate::lifecycle::LanguageEvidence;
+use crate::scene_model::SceneModel;
+
+/// Evaluates every condition of eq. (4). Returns the report and, when valid, the preview.
+pub fn validate_plan(
+    model: &SceneModel,
+    plan: &MetricPlan,
+    language: Option<&LanguageEvidence>,
+    tau: f64,
+) -> (ValidationReport, Option<crate::Preview>) {
+    let scene = model.scene();
+    let placed = placed(scene, &plan.robot_id);
+    let kind = match placed
+        .is_empty()
+        .then(|| scene.robot(&plan.robot_id))
+        .flatten()
+    {
+        Some(robot) => kind(plan, robot.model.embodiment()),
+        None => vec![skipped("the robot is not placed")],
+    };
+    let (grounded, ungrounded) = grounded(plan, language, tau);
+    let finite = finite(plan, &ungrounded);
+    let no_contact = if plan.contact_allowed {
+        vec![RejectionReason::ContactRequested]
+    } else {
+        Vec::new()
+    };
+
+    let mut preview = None;
+    let feasible = if !placed.is_empty() {
+        vec![skipped("the robot is not placed")]
+    } else if !kind.is_empty() {
+        vec![skipped("the plan kind does not suit the robot")]
+    } else if !finite.is_empty() || !ungrounded.is_empty() {
+        vec![skipped("some waypoints are not finite or not grounded")]
+    } else {
+        match feasible::check(model, plan) {
+            Feasibility::Feasible(p) => {
+                preview = Some(*p);
+                Vec::new()
+            }
+            Feasibility::Infeasible(reasons) => reasons,
+        }
+    };
+    let report = ValidationReport::from_reasons(
+        tau,
+        [
+            (Condition::Placed, placed),
+            (Condition::Kind, kind),
+            (Condition::Grounded, grounded),
+            (Condition::Finite, finite),
+            (Condition::Feasible, feasible),
+            (Condition::NoContact, no_contact),
+        ],
+    );
+    let preview = if report.valid { preview } else { None };
+    (report, preview)
+}
+
+fn skipped(because: &str) -> RejectionReason {
+    RejectionReason::Skipped {
+        because: because.to_owned(),
+    }
+}
+
+/// `placed(r)`: the robot is in the scene, exactly once, and robot ids are unique.
+fn placed(scene: &Scene, robot_id: &str) -> Vec<RejectionReason> {
+    let mut reasons: Vec<RejectionReason> = scene
+        .duplicate_robot_ids()
+        .into_iter()
+        .map(|robot_id| RejectionReason::DuplicateRobotId { robot_id })
+        .collect();
+    if scene.robot(robot_id).is_none() {
+        reasons.push(RejectionReason::NotPlaced {
+            robot_id: robot_id.to_owned(),
+        });
+    }
+    reasons
+}
+
+/// `kind(k, e)`: the plan kind suits the robot's embodiment.
+fn kind(plan: &MetricPlan, embodiment: Embodiment) -> Vec<RejectionReason> {
+    let plan_kind = plan.kind();
+    if plan_kind.embodiment() == embodiment {
+        Vec::new()
+    } else {
+        vec![RejectionReason::KindMismatch {
+            plan_kind,
+            embodiment,
+        }]
+    }
+}
+
+/// `grounded_τ`: every grounding well-formed with κ ≥ τ, every waypoint grounded. Returns the
+/// reasons and the indices of waypoints that could not be grounded.
+fn grounded(
+    plan: &MetricPlan,
+    language: Option<&LanguageEvidence>,
+    tau: f64,
+) -> (Vec<RejectionReason>, Vec<usize>) {
+    let Some(language) = language else {
+        return (Vec::new(), Vec::new()); // manual plans: trivially grounded
+    };
+    let mut reasons = Vec::new();
+    let response = &language.response;
+    let names_objects = response
+        .plan
+        .waypoints
+        .iter()
+        .any(|w| matches!(w.target, orcestra_plan::WaypointTarget::Object(_)));
+    if response.groundings.is_empty() && !names_objects {
+        reasons.push(RejectionReason::NoGroundings);
+    }
+    for g in &response.groundings {
+        if !(g.confidence.is_finite() && (0.0..=1.0).contains(&g.confidence)) {
+            reasons.push(RejectionReason::InvalidGrounding {
+                grounding_id: g.id.clone(),
+                detail: format!("confidence {} is outside [0, 1]", g.confidence),
+            });
+        } else if g.confidence < tau {
+            reasons.push(RejectionReason::LowConfidence {
+                label: g.label.clone(),
+                kappa: g.confidence,
+                tau,
+            });
+        }
+    }
+    let mut ungrounded = Vec::new();
+    for w in &language.waypoint_grounding {
+        if let Some(problem) = &w.problem {
+            reasons.push(problem.clone());
+            ungrounded.push(w.index);
+        }
+    }
+    // A plan with more waypoints than the evidence covers was edited: the new waypoints are
+    // metric and need no grounding.
+    let _ = plan;
+    (reasons, ungrounded)
+}
+
+/// `finite({w_j})`: every coordinate of every (grounded) waypoint is finite.
+fn finite(plan: &MetricPlan, ungrounded: &[usize]) -> Vec<RejectionReason> {
+    plan.waypoint_coordinates()
+        .iter()
+        .enumerate()
+        .filter(|(index, _)| !ungrounded.contains(index))
+        .filter(|(_, c)| !c.iter().all(|v| v.is_finite()))
+        .map(|(index, _)| RejectionReason::NonFinite { index })
+        .collect()
+}
