@@ -333,9 +333,28 @@ fn demo_teaches_saves_reloads_and_repositions() {
     let dir = temp_dir("demo");
     let out = orcestra(&["demo", "--out", dir.to_str().unwrap(), "--json"]);
     assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
-    let rows = stdout_json(&out);
-    let rows = rows.as_array().unwrap();
+    let all = stdout_json(&out);
+    let rows = all["episodes"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
+    let runs = all["twin_runs"].as_array().unwrap();
+    assert_eq!(
+        runs.len(),
+        6,
+        "2 arm replays, a Scout route, 2 Fig. 3 runs, a G1 reach"
+    );
+    for run in runs {
+        assert_eq!(run["completed"], true, "{run}");
+        if let Some(rms) = run["tcp_rms_mm"].as_f64() {
+            assert!(rms <= 1.0, "TCP tracking within 1 mm RMS: {run}");
+        }
+    }
+    let scout = runs.iter().find(|r| r["robot"] == "scout").unwrap();
+    assert!(
+        scout["goal_distance_m"].as_f64().unwrap() <= 0.05,
+        "{scout}"
+    );
+    let g1 = runs.iter().find(|r| r["robot"] == "g1").unwrap();
+    assert!(g1["balance_margin_m"].as_f64().unwrap() > 0.0, "{g1}");
     for row in rows {
         assert_eq!(row["reloaded"], true, "{row}");
         assert!(
@@ -345,5 +364,146 @@ fn demo_teaches_saves_reloads_and_repositions() {
         let file = PathBuf::from(row["episode"].as_str().unwrap());
         assert!(file.is_file());
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plan_executes_only_with_confirm_and_explains_rejections() {
+    let command = "move the gripper to the orange cube, then to the black box";
+    let out = orcestra(&["plan", "--command", command, "--json"]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let dry = stdout_json(&out);
+    assert_eq!(dry["executed"], false);
+    assert_eq!(dry["report"]["valid"], true);
+    assert!(
+        dry["preview"]["joint_trajectory"]["points"]
+            .as_array()
+            .unwrap()
+            .len()
+            > 10
+    );
+    assert_eq!(dry["response"]["groundings"].as_array().unwrap().len(), 2);
+
+    let out = orcestra(&["plan", "--command", command, "--confirm", "--json"]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let run = stdout_json(&out);
+    assert_eq!(run["executed"], true);
+    assert_eq!(run["execution"]["outcome"]["status"], "completed");
+
+    let out = orcestra(&["plan", "--command", "fly the kettle to the moon"]);
+    assert_eq!(code(&out), 1);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not understood"));
+    // Contact is requested: rejected with its reason, never executed even with --confirm.
+    let out = orcestra(&[
+        "plan",
+        "--command",
+        "push the orange cube",
+        "--confirm",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 1, "{}", String::from_utf8_lossy(&out.stdout));
+    let pushed = stdout_json(&out);
+    assert_eq!(pushed["executed"], false);
+    assert!(pushed["report"].to_string().contains("contact_requested"));
+}
+
+#[test]
+fn validate_reports_every_condition_with_exit_codes() {
+    let dir = temp_dir("validate");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.json");
+    let out = orcestra(&[
+        "plan",
+        "--command",
+        "move the gripper to the orange cube",
+        "--json",
+    ]);
+    let response = stdout_json(&out)["response"].clone();
+    let good = dir.join("good.json");
+    std::fs::write(&good, serde_json::to_string(&response).unwrap()).unwrap();
+    let out = orcestra(&[
+        "validate",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--response",
+        good.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(stdout_json(&out)["conditions"].as_array().unwrap().len(), 6);
+
+    // τ above the grounding's κ: rejected with low_confidence (exit 1).
+    let out = orcestra(&[
+        "validate",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--response",
+        good.to_str().unwrap(),
+        "--tau",
+        "0.99",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 1);
+    assert!(stdout_json(&out).to_string().contains("low_confidence"));
+
+    let mut babble = response.clone();
+    babble["plan"]["target_robot"] = serde_json::json!("r2d2");
+    let bad = dir.join("babble.json");
+    std::fs::write(&bad, babble.to_string()).unwrap();
+    let out = orcestra(&[
+        "validate",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--response",
+        bad.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code(&out), 1);
+    assert!(stdout_json(&out).to_string().contains("not_placed"));
+
+    let broken = dir.join("broken.json");
+    std::fs::write(&broken, "{\"schema_version\": 1, \"intent\": 3}").unwrap();
+    let out = orcestra(&[
+        "validate",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--response",
+        broken.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 2);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("broken.json:1:"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_runs_on_the_twin_and_refuses_bad_input() {
+    let dir = temp_dir("replay");
+    let file = dir.join("ur3.json");
+    let out = orcestra(&[
+        "teach",
+        "--robot",
+        "ur3",
+        "--at",
+        "0,0.25,0",
+        "--waypoints",
+        "0.3,0.2,0.9;0.25,0.05,0.85",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let out = orcestra(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--at",
+        "0.05,0.15,0.3",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let report = stdout_json(&out);
+    assert_eq!(report["outcome"]["status"], "completed");
+    assert!(report["tracking"]["tcp_rms_m"].as_f64().unwrap() < 1e-3);
+    // Off every surface: a typed failure, no panic.
+    let out = orcestra(&["replay", file.to_str().unwrap(), "--robot", "nobody"]);
+    assert_eq!(code(&out), 1);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nobody"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

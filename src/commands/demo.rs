@@ -1,13 +1,20 @@
-//! `orcestra demo`: the main job. Teaches one UR3 and one KR 600 episode in the default
-//! scene, saves them, reloads them, repositions the twins and re-plans the replay relative to
-//! their new base poses, then prints a table. Later milestones extend it (physics execution,
-//! language runs, previews).
+//! `orcestra demo`: the main job, end to end on the default scene.
+//!
+//! 1. Teaches one UR3 and one KR 600 episode, saves them, reloads them, repositions the twins
+//!    and re-plans the replay relative to their new base poses.
+//! 2. Replays both on the physics twin at the new poses, and teaches and replays a Scout V2
+//!    route (wheel contact) — tracking figures per run.
+//! 3. Runs the language path through the shared pipeline: the seed's two Fig. 3 commands and
+//!    a G1 reach, each validated, previewed, confirmed and executed on the twin.
 
 use std::path::PathBuf;
 
 use nalgebra::Isometry3;
-use orcestra_kinematics::episode::{EpisodeSpec, ReplayPlan, plan_replay, teach_arm_episode};
+use orcestra_kinematics::episode::{
+    EpisodeSpec, ReplayPlan, plan_replay, teach_arm_episode, teach_base_episode,
+};
 use orcestra_kinematics::ik::ArmKinematics;
+use orcestra_pipeline::{Execution, Pipeline, PipelineOptions, Placement, Validation};
 use orcestra_plan::{Episode, PlacedRobot, Scene, WorldTcpTarget, planar_pose, yaw_of};
 use serde::Serialize;
 
@@ -84,12 +91,184 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     for case in CASES {
         rows.push(run_case(&scene, case, &args.out)?);
     }
+    let mut twin_runs = Vec::new();
+    for (case, row) in CASES.iter().zip(&rows) {
+        let [x, y, yaw] = case.reposition;
+        let episode: Episode =
+            orcestra_plan::io::load(std::path::Path::new(&row.episode)).task()?;
+        let report = orcestra_pipeline::replay_in_scene(
+            scene.clone(),
+            &episode,
+            None,
+            Some(Placement { x, y, yaw }),
+        )
+        .task()?;
+        twin_runs.push(TwinRun {
+            run: format!("replay {} at {x:.2},{y:.2},{yaw:.2}", episode.name),
+            robot: report.robot_id.clone(),
+            completed: report.outcome.is_completed(),
+            outcome: format!("{:?}", report.outcome),
+            tcp_rms_mm: Some(report.tracking.tcp_rms_m * 1e3),
+            tcp_max_mm: Some(report.tracking.tcp_max_m * 1e3),
+            goal_distance_m: None,
+            balance_margin_m: None,
+            simulated_s: report.simulated_s,
+        });
+    }
+    twin_runs.push(scout_route(&scene, &args.out)?);
+    for command in DEMO_COMMANDS {
+        twin_runs.push(language_run(&scene, command)?);
+    }
+    let all_completed = twin_runs.iter().all(|r| r.completed);
     if args.json {
-        print_json(&rows);
+        print_json(&serde_json::json!({ "episodes": rows, "twin_runs": twin_runs }));
     } else {
         print_table(&rows);
+        println!();
+        print_twin_runs(&twin_runs);
     }
-    Ok(Outcome::Ok)
+    Ok(if all_completed {
+        Outcome::Ok
+    } else {
+        Outcome::Rejected
+    })
+}
+
+/// The language runs of the demo: the seed's Fig. 3 (a) and (b), and a humanoid reach.
+const DEMO_COMMANDS: &[&str] = &[
+    "move the gripper to the bottle of milk, then to the hammer",
+    "move the gripper to the orange cube, then to the black box",
+    "raise the G1's left hand to the bottle",
+];
+
+/// One run on the physics twin.
+#[derive(Serialize)]
+struct TwinRun {
+    run: String,
+    robot: String,
+    completed: bool,
+    outcome: String,
+    tcp_rms_mm: Option<f64>,
+    tcp_max_mm: Option<f64>,
+    goal_distance_m: Option<f64>,
+    balance_margin_m: Option<f64>,
+    simulated_s: f64,
+}
+
+/// Teaches a Scout V2 route around the traffic cone, saves it and drives it on the twin.
+fn scout_route(scene: &Scene, out: &std::path::Path) -> Result<TwinRun, Failure> {
+    let robot = scene
+        .robot("scout")
+        .ok_or_else(|| bad_input("the scene has no robot `scout`"))?;
+    let spec = EpisodeSpec {
+        name: "scout_patrol".into(),
+        robot_id: robot.id.clone(),
+        model: robot.model.clone(),
+        world_from_base: robot.world_from_base,
+        playback_rate: 0.5,
+    };
+    let start = robot.world_from_base.translation.vector;
+    let points = [
+        [start.x + 1.5, start.y],
+        [start.x + 1.5, start.y + 1.2],
+        [start.x, start.y + 1.2],
+    ];
+    let (episode, _) = teach_base_episode(&spec, &points).task()?;
+    let file = out.join("scout_patrol.json");
+    orcestra_plan::io::save(&file, &episode).task()?;
+    let report = orcestra_pipeline::replay_in_scene(scene.clone(), &episode, None, None).task()?;
+    Ok(TwinRun {
+        run: "replay scout_patrol (3 route points)".into(),
+        robot: robot.id.clone(),
+        completed: report.outcome.is_completed(),
+        outcome: format!("{:?}", report.outcome),
+        tcp_rms_mm: None,
+        tcp_max_mm: None,
+        goal_distance_m: report.final_goal_distance_m,
+        balance_margin_m: None,
+        simulated_s: report.simulated_s,
+    })
+}
+
+/// A command through the shared pipeline: interpret, ground, validate, confirm, execute.
+fn language_run(scene: &Scene, command: &str) -> Result<TwinRun, Failure> {
+    let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).task()?;
+    let (response, proposal) = pipeline.propose_command(command).task()?;
+    let robot = response.plan.target_robot.clone();
+    let validated = match pipeline.validate(proposal) {
+        Validation::Valid(v) => v,
+        Validation::Invalid(r) => {
+            let reasons: Vec<String> = r.report().reasons().map(|x| format!("{x:?}")).collect();
+            return Ok(TwinRun {
+                run: format!("\"{command}\""),
+                robot,
+                completed: false,
+                outcome: format!("rejected: {}", reasons.join("; ")),
+                tcp_rms_mm: None,
+                tcp_max_mm: None,
+                goal_distance_m: None,
+                balance_margin_m: None,
+                simulated_s: 0.0,
+            });
+        }
+    };
+    let balance = match validated.preview() {
+        orcestra_pipeline::Preview::Humanoid {
+            min_balance_margin_m,
+            ..
+        } => Some(*min_balance_margin_m),
+        _ => None,
+    };
+    let mut twin = pipeline.build_twin().task()?;
+    let confirmed = pipeline.confirm(validated);
+    let execution = pipeline.execute(confirmed, &mut twin).task()?;
+    let report = execution.report();
+    Ok(TwinRun {
+        run: format!("\"{command}\""),
+        robot,
+        completed: matches!(execution, Execution::Done(_)),
+        outcome: format!("{:?}", report.outcome),
+        // The twin measures TCP tracking for arms; a humanoid reports its balance instead.
+        tcp_rms_mm: balance.is_none().then(|| report.tracking.tcp_rms_m * 1e3),
+        tcp_max_mm: balance.is_none().then(|| report.tracking.tcp_max_m * 1e3),
+        goal_distance_m: None,
+        balance_margin_m: balance,
+        simulated_s: report.simulated_s,
+    })
+}
+
+fn print_twin_runs(runs: &[TwinRun]) {
+    println!(
+        "{:<64} {:<6} {:<10} {:>10} {:>10} {:>9} {:>9} {:>8}",
+        "run on the physics twin",
+        "robot",
+        "outcome",
+        "TCP rms mm",
+        "TCP max mm",
+        "goal m",
+        "balance m",
+        "sim s"
+    );
+    let opt = |v: Option<f64>, digits: usize| {
+        v.map_or_else(|| "-".to_owned(), |v| format!("{v:.digits$}"))
+    };
+    for r in runs {
+        println!(
+            "{:<64} {:<6} {:<10} {:>10} {:>10} {:>9} {:>9} {:>8.2}",
+            r.run,
+            r.robot,
+            if r.completed {
+                "completed".to_owned()
+            } else {
+                r.outcome.clone()
+            },
+            opt(r.tcp_rms_mm, 3),
+            opt(r.tcp_max_mm, 3),
+            opt(r.goal_distance_m, 3),
+            opt(r.balance_margin_m, 3),
+            r.simulated_s
+        );
+    }
 }
 
 fn run_case(scene: &Scene, case: &DemoCase, out: &std::path::Path) -> Result<DemoRow, Failure> {

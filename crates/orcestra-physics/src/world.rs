@@ -405,7 +405,15 @@ impl TwinWorld {
             source,
         };
         let base_link = desc.link_id(base_name).map_err(model_err)?;
-        let q = if placed.joint_positions.is_empty() || embodiment == Embodiment::MobileBase {
+        let home = orcestra_robot_model::catalogue::home_configuration(&placed.model);
+        let q = if embodiment != Embodiment::MobileBase
+            && placed.joint_positions.is_empty()
+            && home.len() == desc.dof()
+        {
+            // No joints in the snapshot: the model's home configuration, as the pipeline
+            // assumes when it plans (so the first trajectory point is where the twin is).
+            home.to_vec()
+        } else if placed.joint_positions.is_empty() || embodiment == Embodiment::MobileBase {
             desc.movable_joint_limits()
                 .iter()
                 .map(|l| {
