@@ -207,7 +207,20 @@ impl Builder<'_> {
                         let stand =
                             self.body.half_length + if contact { 0.0 } else { DRIVE_STAND_OFF };
                         let fp = Footprint::of_object(&self.scene.objects[o]);
-                        self.drive_to(&fp, stand, &label);
+                        let goal = self.drive_goal(&fp, stand, &label);
+                        // The goal is given relative to the object (its grasp point plus an
+                        // offset down to the floor and back towards the base), so it stays a
+                        // grounded reference that validation can check.
+                        let grasp = self.scene.objects[o].world_grasp_point();
+                        let floor = self.scene.floor.height;
+                        self.at(
+                            o,
+                            Some([
+                                r4(goal[0] - grasp.x),
+                                r4(goal[1] - grasp.y),
+                                r4(floor - grasp.z),
+                            ]),
+                        );
                     }
                 }
                 Ok(label)
@@ -235,14 +248,21 @@ impl Builder<'_> {
     }
 
     fn drive_to(&mut self, fp: &Footprint, stand: f64, what: &str) {
+        let goal = self.drive_goal(fp, stand, what);
+        self.waypoints
+            .push(metric([goal[0], goal[1], self.scene.floor.height]));
+    }
+
+    /// The floor point `stand` short of a footprint on the line from the base; moves the
+    /// cursor there and notes it.
+    fn drive_goal(&mut self, fp: &Footprint, stand: f64, what: &str) -> [f64; 2] {
         let goal = geometry::stop_point(self.cursor, fp, stand);
         self.notes.push(format!(
             "drive goal [{:.3}, {:.3}] on the floor, {stand:.3} m short of {what}",
             goal[0], goal[1]
         ));
-        self.waypoints
-            .push(metric([goal[0], goal[1], self.scene.floor.height]));
         self.cursor = goal;
+        goal
     }
 
     fn pick(&mut self, o: usize) {

@@ -179,11 +179,14 @@ pub(crate) fn obstacles(
     out
 }
 
+/// Preferred distance of a placement spot from the arm's base, as a fraction of its reach.
+pub const PREFERRED_PLACE_RADIUS: f64 = 0.6;
+
 /// The placement spot on `surface` for an object of planar `radius`, placed with its TCP at
 /// height `z`: on a grid (spacing [`PLACE_GRID_M`], coarser on tables over 4 m) inset from
 /// the edges by the radius plus
-/// [`PLACE_MARGIN_M`], the free spot the arm comfortably reaches that is nearest its
-/// base; else the free spot nearest its reach centre; else the surface centre.
+/// [`PLACE_MARGIN_M`], the free spot the arm comfortably reaches that is nearest
+/// [`PREFERRED_PLACE_RADIUS`] of its reach from its base; else the free spot nearest its reach centre; else the surface centre.
 pub(crate) fn place_spot(
     surface: &SupportSurface,
     body: &Body,
@@ -219,7 +222,10 @@ pub(crate) fn place_spot(
             }
             let p = Point3::new(xy[0], xy[1], z);
             if body.comfortably_reaches(&p) {
-                let d = planar_distance(&body.base, &p);
+                // Prefer the middle of the comfortable band: an arm folded tight against its
+                // base risks hitting itself, one stretched out risks the reach limit.
+                let d =
+                    (planar_distance(&body.base, &p) - PREFERRED_PLACE_RADIUS * body.reach).abs();
                 if best_reach.is_none_or(|(bd, _)| d < bd - 1e-12) {
                     best_reach = Some((d, xy));
                 }

@@ -175,13 +175,18 @@ fn drive_scout_to_the_box_stops_short_on_the_floor() {
     assert_eq!(i.references[0].label, "cardboard box");
     let k = i.references[0].confidence;
     assert!(k > 0.5 && k < 0.85, "context-resolved ambiguity: {k}");
-    let goal = metric(r, 0);
-    assert_eq!(goal[2], scene.floor.height);
     let boxc = scene
         .objects
         .iter()
         .find(|o| o.label == "cardboard box")
         .unwrap();
+    // The goal is a grounded reference: the box, offset from its grasp point to the floor.
+    let w = &r.plan.waypoints[0];
+    assert_eq!(w.target, WaypointTarget::Object("cardboard box".into()));
+    let gp = boxc.world_grasp_point();
+    let o = w.offset.expect("an offset to the stop point");
+    let goal = [gp.x + o[0], gp.y + o[1], gp.z + o[2]];
+    assert!((goal[2] - scene.floor.height).abs() < 1e-4);
     let b = boxc.world_from_object.translation.vector;
     let s = scene
         .robot("scout")
