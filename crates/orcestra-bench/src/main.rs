@@ -1,0 +1,42 @@
+//! orcestra benchmarks. Each subcommand prints JSON on stdout (with `--json`) or a table.
+//!
+//! `cargo run --release -p orcestra-bench -- ik --json`
+//! `cargo run --release -p orcestra-bench -- presolve --json`
+//! `cargo run --release -p orcestra-bench -- physics --json`
+//! `cargo run --release -p orcestra-bench -- grounding --json`
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+mod grounding;
+mod ik;
+mod physics;
+mod presolve;
+
+#[derive(Parser)]
+#[command(name = "orcestra-bench", about = "orcestra benchmarks (JSON output)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// IK solvers side by side (TRAC-IK protocol), UR3 and KR 600, against the k crate.
+    Ik(ik::Args),
+    /// Offline IK pre-solve of UR3 splines: time per path and branch flips.
+    Presolve(presolve::Args),
+    /// The default scene on the physics twin at 500 Hz: real-time factor on one core.
+    Physics(physics::Args),
+    /// Grounding on synthetic scenes of the seed's Table 1 categories; ray-query timings.
+    Grounding(grounding::Args),
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Command::Ik(args) => ik::run(&args),
+        Command::Presolve(args) => presolve::run(&args),
+        Command::Physics(args) => physics::run(&args),
+        Command::Grounding(args) => grounding::run(&args),
+    }
+}
