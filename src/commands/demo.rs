@@ -229,8 +229,8 @@ fn language_run(scene: &Scene, command: &str) -> Result<TwinRun, Failure> {
         completed: matches!(execution, Execution::Done(_)),
         outcome: format!("{:?}", report.outcome),
         // The twin measures TCP tracking for arms; a humanoid reports its balance instead.
-        tcp_rms_mm: balance.is_none().then(|| report.tracking.tcp_rms_m * 1e3),
-        tcp_max_mm: balance.is_none().then(|| report.tracking.tcp_max_m * 1e3),
+        tcp_rms_mm: balance.is_none().then_some(report.tracking.tcp_rms_m * 1e3),
+        tcp_max_mm: balance.is_none().then_some(report.tracking.tcp_max_m * 1e3),
         goal_distance_m: None,
         balance_margin_m: balance,
         simulated_s: report.simulated_s,

@@ -7,7 +7,7 @@
 //! once (`start_*`, then `step` / `step_for`, then `take_report`); the `execute_*` and
 //! `drive_route*` calls run one task to its end while everything else keeps stepping.
 
-use orcestra_kinematics::mobile::{GoToGoal, validate_route as mobile_validate};
+use orcestra_kinematics::mobile::{GoToGoal, validate_route};
 use orcestra_plan::{BaseRoute, Embodiment, JointTrajectory};
 
 use crate::arm::{LimitPolicy, PrepareError, PreparedTrajectory, Tracker, origin_distance};
@@ -15,10 +15,10 @@ use crate::error::PhysicsError;
 use crate::mobile::{self, RouteTask};
 use crate::report::{AbortReason, ClampedTarget, ExecutionReport, ExecutionSample, PlanarPose};
 use crate::robot_body::{self, DofHandle};
+use crate::world::TwinWorld;
 
 /// Distance from a joint limit within which rapier's hard joint stop is active, rad (m).
 const LIMIT_ZONE: f64 = 0.05;
-use crate::world::TwinWorld;
 
 /// How an execution is watched.
 #[derive(Debug, Clone, PartialEq)]
@@ -233,7 +233,7 @@ impl TwinWorld {
                 actual: robot.embodiment,
             });
         }
-        mobile_validate(route).map_err(|source| PhysicsError::InvalidRoute {
+        validate_route(route).map_err(|source| PhysicsError::InvalidRoute {
             robot: robot.id.clone(),
             source,
         })?;

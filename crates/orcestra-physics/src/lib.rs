@@ -8,6 +8,13 @@
 //! returns a serde report: completed or aborted (collision, joint limit, instability,
 //! non-finite state, timeout) with tracking figures.
 //!
+//! Modules: [`world`](TwinWorld::from_scene) builds the twin from a scene, [`robot_body`]
+//! turns a URDF into rapier bodies and joints (multibody for arms and the G1, impulse for the
+//! Scout's wheels), [`arm`] holds the drive gains and trajectory checks, [`mobile`] the
+//! Scout's wheel drives and route following, [`humanoid`] the G1's reaches and balance
+//! check; stepping, tasks and their checks live in `exec` and `watch`, reading the state in
+//! `state`, episode replay in `replay`. `PHYSICS.md` beside this crate explains the choices.
+//!
 //! Frames and units follow the workspace: world z up, metres, radians, poses as
 //! `nalgebra::Isometry3<f64>` named `a_from_b`. rapier's own math (glam) appears only in
 //! [`convert`], the one boundary module.

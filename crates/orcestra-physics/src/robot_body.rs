@@ -10,7 +10,11 @@
 //!   joint coordinates are exact (no drift between links however stiff the drives), the
 //!   joint value is read directly as a generalised coordinate, and the joint motors are
 //!   implicit PD constraints on those coordinates, which keeps tracking errors of long,
-//!   heavy chains (KR 600: 3 t over 3 m) far below a millimetre.
+//!   heavy chains (KR 600: 3 t over 3 m) far below a millimetre (measured 10–80 µm RMS).
+//!   Every subtree hanging off the fixed root is a multibody of its own, rooted at a fixed
+//!   anchor body at the root's pose: with the root fixed the subtrees are dynamically
+//!   independent, and a rapier multibody costs O(DoF³) per step (the G1: 6 + 6 + 17 DoF
+//!   instead of 29, three times faster).
 //! - **Impulse joints** for the Scout V2's wheels: the chassis is a free dynamic body carried
 //!   only by wheel contact; impulse joints keep each wheel an ordinary rigid body in the
 //!   contact solver (the tyre-floor friction is solved together with the axle constraint), a
@@ -21,6 +25,11 @@
 //! `parent_from_joint · Rot(axis, q)` is rebuilt as `local_frame1 = part_from_parent ·
 //! parent_from_joint · R` and `local_frame2 = R` with `R` taking x onto the URDF axis, so the
 //! rapier joint coordinate *is* the URDF joint value (same sign, same zero).
+//!
+//! Collisions: every collider of a robot is in that robot's own collision group
+//! ([`robot_collision_groups`]), so the robot never collides with itself but with everything
+//! else. (A physics-hook filter for adjacent links only was tried first: hooked pairs are
+//! never recycled by rapier's narrow phase and the G1 alone produced 188 self pairs.)
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use orcestra_robot_model::{Geometry, JointKind, JointLimits, Link, LinkId, RobotDescription};

@@ -213,20 +213,11 @@ impl TwinWorld {
             world.add_robot(scene, placed)?;
         }
         // Robots that already touch something at build time: any motion of theirs would
-        // abort at once with a collision, so say so now.
-        world.phys.detect_collisions(&(), &());
-        for r in 0..world.robots.len() {
-            let mut seen = std::collections::BTreeSet::new();
-            for (link, with) in world.robot_contacts(r, false) {
-                if seen.insert((link.clone(), with.clone())) {
-                    let w = format!(
-                        "robot `{}`: link `{link}` touches {with} in the scene's configuration",
-                        world.robots[r].id
-                    );
-                    tracing::warn!("{w}");
-                    world.warnings.push(w);
-                }
-            }
+        // abort at once with a collision, so say so now. (A plain shape test: running
+        // rapier's collision pipeline here would consume the new bodies' change flags.)
+        for w in world.initial_contacts() {
+            tracing::warn!("{w}");
+            world.warnings.push(w);
         }
         tracing::info!(
             robots = world.robots.len(),
@@ -537,6 +528,62 @@ impl TwinWorld {
                 self.phys.wake_up(part.body, true);
             }
         }
+    }
+
+    /// Robot links intersecting anything but their own robot (and, for wheels and feet, the
+    /// floor and tables) in the build configuration, as warnings.
+    fn initial_contacts(&self) -> Vec<String> {
+        use rapier3d_f64::parry::query::intersection_test;
+        let mut out = Vec::new();
+        for (r, robot) in self.robots.iter().enumerate() {
+            for (p, part) in robot.body.parts.iter().enumerate() {
+                if part.fixed {
+                    continue;
+                }
+                for &c in &part.colliders {
+                    let Some(own) = self.phys.colliders.get(c) else {
+                        continue;
+                    };
+                    for (other_handle, other) in self.phys.colliders.iter() {
+                        let tag = ColliderTag::decode(other.user_data);
+                        let skip = match tag {
+                            Some(ColliderTag::RobotLink { robot: o, .. }) => o as usize == r,
+                            Some(ColliderTag::Floor) | Some(ColliderTag::Surface(_)) => {
+                                robot.support_parts.contains(&p)
+                            }
+                            _ => false,
+                        };
+                        if skip || other_handle == c {
+                            continue;
+                        }
+                        let hit = intersection_test(
+                            own.position(),
+                            own.shape(),
+                            other.position(),
+                            other.shape(),
+                        )
+                        .is_ok_and(|i| i.intersecting);
+                        if hit {
+                            let link = ColliderTag::decode(own.user_data)
+                                .and_then(|t| match t {
+                                    ColliderTag::RobotLink { link, .. } => {
+                                        robot.desc.links.get(link as usize)
+                                    }
+                                    _ => None,
+                                })
+                                .map_or("?", |l| l.name.as_str());
+                            out.push(format!(
+                                "robot `{}`: link `{link}` touches {} in the scene's configuration",
+                                robot.id,
+                                self.describe_collider(tag)
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        out.dedup();
+        out
     }
 
     /// How far to raise the robot so that it stands on its support; error when it stands on

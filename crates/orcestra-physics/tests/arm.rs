@@ -400,3 +400,37 @@ fn an_episode_with_nan_aborts() {
     ));
     assert_eq!(report.steps, 0);
 }
+
+/// A robot that already touches something when the world is built is reported.
+#[test]
+fn contacts_at_build_are_reported() {
+    let mut scene = arm_scene(&RobotModel::Ur3, pose(0.0, 0.0, 0.75, 0.0), &UR3_Q0);
+    assert!(TwinWorld::from_scene(&scene).unwrap().warnings().is_empty());
+    let mut tcp = ArmKinematics::for_model(&RobotModel::Ur3)
+        .unwrap()
+        .chain()
+        .fk(&UR3_Q0);
+    tcp.translation.z += 0.75;
+    scene.objects.push(orcestra_plan::LabelledObject {
+        label: "crate".into(),
+        aliases: vec![],
+        colour: orcestra_plan::Colour {
+            name: "brown".into(),
+            rgb: [0.5, 0.3, 0.2],
+        },
+        shape: orcestra_plan::ObjectShape::Box {
+            half_extents: [0.05, 0.05, 0.05],
+        },
+        world_from_object: Isometry3::translation(
+            tcp.translation.x,
+            tcp.translation.y,
+            tcp.translation.z,
+        ),
+        grasp_point: None,
+        category: None,
+        mass: None,
+    });
+    let world = TwinWorld::from_scene(&scene).unwrap();
+    println!("{:?}", world.warnings());
+    assert!(world.warnings().iter().any(|w| w.contains("object:crate")));
+}

@@ -2,7 +2,7 @@
 //! holding still: no NaN, no drift of resting objects or of the braked Scout, arms within
 //! 1 mm of where they stood.
 //!
-//! In CI: 40 simulated seconds with every body kept awake (so the drives and contacts are
+//! In CI: 120 simulated seconds with every body kept awake (so the drives and contacts are
 //! solved every step, no sleeping to hide creep), then 180 simulated seconds with the default
 //! options (still bodies fall asleep, as in normal use). The full hour is opt-in:
 //! `ORCESTRA_SOAK_SECONDS=3600 cargo test --release -p orcestra-physics --test soak`
@@ -109,7 +109,7 @@ fn default_scene_soak_awake() {
         .ok()
         .and_then(|s| s.parse::<f64>().ok())
         .filter(|s| s.is_finite() && *s > 0.0)
-        .unwrap_or(40.0);
+        .unwrap_or(120.0);
     soak(
         seconds,
         &WorldOptions {

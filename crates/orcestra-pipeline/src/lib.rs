@@ -28,7 +28,7 @@ pub use lifecycle::{
 pub use log::{LogEntry, PlanId, SessionLog, Stage};
 /// The twin's reports, as front ends see them.
 pub use orcestra_physics::{ExecutionReport, ReplayReport};
-pub use pipeline::{Cancellable, Editable, Execution, Pipeline, PipelineOptions};
+pub use pipeline::{Cancellable, EditRefused, Editable, Execution, Pipeline, PipelineOptions};
 pub use preview::Preview;
 pub use replay::{Placement, replay_in_scene};
 pub use scene_model::SceneModel;

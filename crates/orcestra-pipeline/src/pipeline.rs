@@ -117,6 +117,15 @@ impl Editable for Rejected {
     }
 }
 
+/// An edit that does not fit the plan: the unchanged proposal comes back with the reason.
+#[derive(Debug)]
+pub struct EditRefused {
+    /// The plan as it was (still to be validated).
+    pub proposal: Proposal,
+    /// Why the edit was refused.
+    pub error: PipelineError,
+}
+
 /// A pipeline session over one scene snapshot.
 #[derive(Debug)]
 pub struct Pipeline {
@@ -282,10 +291,10 @@ impl Pipeline {
         &mut self,
         stage: impl Editable,
         edit: WaypointEdit,
-    ) -> Result<Proposal, (Proposal, PipelineError)> {
+    ) -> Result<Proposal, Box<EditRefused>> {
         let mut proposal = stage.into_proposal();
-        if let Err(e) = apply_edit(&mut proposal.plan, &edit) {
-            return Err((proposal, e));
+        if let Err(error) = apply_edit(&mut proposal.plan, &edit) {
+            return Err(Box::new(EditRefused { proposal, error }));
         }
         proposal.id.revision += 1;
         if let Some(language) = &mut proposal.language {

@@ -154,7 +154,7 @@ fn edits_void_validation_and_are_validated_again() {
     let err = pipeline
         .edit(validated, WaypointEdit::Remove { index: 9 })
         .unwrap_err();
-    assert!(err.1.to_string().contains("waypoint 9"));
+    assert!(err.error.to_string().contains("waypoint 9"));
 }
 
 #[test]

@@ -204,7 +204,7 @@ fn floats_round_trip_exactly() {
         5e-324,
         -0.0,
         123456.789e-3,
-        0.7071067811865476,
+        0.123_456_789_012_345_67,
     ];
     let back: Episode = from_json_str(&to_json_string(&episode).unwrap(), "<test>").unwrap();
     assert_eq!(back, episode, "saved episodes must reload bit for bit");

@@ -207,12 +207,11 @@ pub fn check(
             .map_err(|e| fail(e.to_string()))?;
         let h = poses[hand_link].translation.vector;
         world_hand_path.push([h.x, h.y, h.z]);
-        if sample % 4 == 0 || sample + 1 == trajectory.points.len() {
-            if let Some(reason) =
+        if (sample % 4 == 0 || sample + 1 == trajectory.points.len())
+            && let Some(reason) =
                 sweep::check_configuration(model, robot, description, &poses, &spec, sample)
-            {
-                return Err(vec![reason]);
-            }
+        {
+            return Err(vec![reason]);
         }
     }
     Ok(Preview::Humanoid {
