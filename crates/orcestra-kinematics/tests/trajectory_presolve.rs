@@ -74,11 +74,14 @@ fn check_path(arm: &ArmKinematics, q0: &[f64], path: &PresolvedPath, options: &P
     );
     assert!((path.duration - traj.duration()).abs() < 1e-12);
     assert!((path.peak_joint_speed - usage.peak_joint_speed).abs() < 1e-12);
-    // Evenly spaced in arc length, at most the requested spacing.
-    let spacing = path.arc_length[1] - path.arc_length[0];
-    assert!(spacing <= options.sample_spacing_m * (1.0 + 1e-12));
+    // At most the requested spacing, increasing; each segment between taught waypoints is
+    // sampled evenly on its own so the waypoints themselves are samples.
     for w in path.arc_length.windows(2) {
-        assert!((w[1] - w[0] - spacing).abs() < 1e-9);
+        let step = w[1] - w[0];
+        assert!(
+            step > 0.0 && step <= options.sample_spacing_m * (1.0 + 1e-9),
+            "step {step}"
+        );
     }
 }
 
@@ -309,4 +312,26 @@ fn return_to_start_is_a_rest_to_rest_move_within_limits() {
         )
         .is_err()
     );
+}
+
+#[test]
+fn every_taught_waypoint_is_a_sample_of_the_path() {
+    let arm = ur3();
+    let waypoints = offsets(
+        &arm,
+        &UR3_Q0,
+        &[[0.08, 0.05, 0.0], [0.02, 0.12, 0.06], [-0.06, 0.08, -0.04]],
+    );
+    let path = presolve_arm_path(&arm, &UR3_Q0, &waypoints, &tight()).expect("presolve");
+    for (i, w) in waypoints.iter().enumerate() {
+        let nearest = path
+            .base_from_tcp_samples
+            .iter()
+            .map(|p| (p.translation.vector - w.position.coords).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-9,
+            "waypoint {i} is {nearest} m from the nearest sample"
+        );
+    }
 }
