@@ -168,10 +168,11 @@ fn scout_route(scene: &Scene, out: &std::path::Path) -> Result<TwinRun, Failure>
         playback_rate: 0.5,
     };
     let start = robot.world_from_base.translation.vector;
+    // Clear of the cardboard box behind the start and of the traffic cone ahead.
     let points = [
-        [start.x + 1.5, start.y],
-        [start.x + 1.5, start.y + 1.2],
-        [start.x, start.y + 1.2],
+        [start.x, start.y + 0.8],
+        [start.x + 1.3, start.y + 0.8],
+        [start.x + 1.3, start.y + 1.2],
     ];
     let (episode, _) = teach_base_episode(&spec, &points).task()?;
     let file = out.join("scout_patrol.json");
