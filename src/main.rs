@@ -42,6 +42,8 @@ enum Command {
     /// Language path: command → response R → grounded plan → validation → preview; executes
     /// on the twin only with --confirm.
     Plan(commands::plan::PlanArgs),
+    /// Run the VLM gateway (axum, loopback by default; embedded interpreter without a VLM).
+    Gateway(commands::gateway::Args),
     /// Print the JSON Schemas of orcestra's file formats.
     Schema(commands::schema::Args),
     /// The main job: teach, save, reload, reposition and replay episodes in the default scene.
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => commands::replay::run(&args),
         Command::Validate(args) => commands::plan::run_validate(&args),
         Command::Plan(args) => commands::plan::run_plan(&args),
+        Command::Gateway(args) => commands::gateway::run(&args),
         Command::Schema(args) => commands::schema::run(&args),
         Command::Demo(args) => commands::demo::run(&args),
     };

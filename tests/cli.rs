@@ -507,3 +507,46 @@ fn replay_runs_on_the_twin_and_refuses_bad_input() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("nobody"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn plan_goes_through_the_gateway_end_to_end() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let mut server = Command::new(env!("CARGO_BIN_EXE_orcestra"))
+        .args(["gateway", "--bind", &addr])
+        .env_remove("ORCESTRA_VLM_URL")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start the gateway");
+    let url = format!("http://{addr}");
+    let mut out = None;
+    for _ in 0..100 {
+        let o = orcestra(&[
+            "plan",
+            "--gateway",
+            &url,
+            "--command",
+            "move the gripper to the orange cube, then to the black box",
+            "--json",
+        ]);
+        if code(&o) == 0 {
+            out = Some(o);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let _ = server.kill();
+    let _ = server.wait();
+    let out = out.expect("the gateway answered");
+    let plan = stdout_json(&out);
+    assert_eq!(plan["report"]["valid"], true);
+    assert_eq!(
+        plan["response"]["diagnostics"]["source"],
+        "embedded_interpreter"
+    );
+    assert_eq!(plan["executed"], false);
+}

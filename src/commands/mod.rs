@@ -3,6 +3,7 @@
 pub mod demo;
 pub mod episode;
 pub mod fk;
+pub mod gateway;
 pub mod ik;
 pub mod plan;
 pub mod replay;

@@ -32,9 +32,41 @@ pub struct PlanArgs {
     /// τ: the smallest grounding confidence accepted.
     #[arg(long, default_value_t = 0.5)]
     pub tau: f64,
+    /// Ask an orcestra gateway (`orcestra gateway`) for the response R instead of the embedded
+    /// interpreter: it sends the image, the scene and the command to its VLM (or its own
+    /// interpreter when it has no VLM). Grounding, validation and execution stay here.
+    #[arg(long, value_name = "URL")]
+    pub gateway: Option<String>,
+    /// Bearer token for the gateway.
+    #[arg(long, requires = "gateway")]
+    pub token: Option<String>,
     /// Print everything as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Asks the gateway for `R`.
+fn response_from_gateway(
+    args: &PlanArgs,
+    url: &str,
+    scene: &orcestra_plan::Scene,
+) -> Result<VlmResponse, Failure> {
+    let mut request = orcestra_gateway::PlanRequest::new(scene.clone(), args.command.clone());
+    if let Some(image) = &args.image {
+        request = request.with_image_file(image).input()?;
+    }
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .input()?;
+    let answer = runtime
+        .block_on(orcestra_gateway::request_plan(
+            url,
+            args.token.as_deref(),
+            &request,
+        ))
+        .task()?;
+    Ok(answer.response)
 }
 
 /// Arguments of `orcestra validate`.
@@ -85,8 +117,19 @@ pub fn run_plan(args: &PlanArgs) -> Result<Outcome, Failure> {
         std::fs::metadata(image)
             .map_err(|e| bad_input(format!("--image {}: {e}", image.display())))?;
     }
+    let gateway_response = match &args.gateway {
+        Some(url) => Some(response_from_gateway(args, url, &scene)?),
+        None => None,
+    };
     let mut pipeline = pipeline_for(scene, args.tau)?;
-    let (mut response, proposal) = match pipeline.propose_command(&args.command) {
+    let proposed = match gateway_response {
+        Some(response) => {
+            let proposal = pipeline.propose_response(&args.command, &response);
+            Ok((response, proposal))
+        }
+        None => pipeline.propose_command(&args.command),
+    };
+    let (mut response, proposal) = match proposed {
         Ok(r) => r,
         Err(e) => {
             if args.json {
@@ -100,7 +143,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<Outcome, Failure> {
             });
         }
     };
-    if args.image.is_some() {
+    if args.image.is_some() && args.gateway.is_none() {
         response.diagnostics.text.push_str(
             " (the embedded interpreter grounds from the scene snapshot; the image is used by a VLM through the gateway)",
         );

@@ -8,6 +8,7 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+mod gateway;
 mod grounding;
 mod ik;
 mod physics;
@@ -30,6 +31,8 @@ enum Command {
     Physics(physics::Args),
     /// Grounding on synthetic scenes of the seed's Table 1 categories; ray-query timings.
     Grounding(grounding::Args),
+    /// The VLM gateway on loopback: lost requests and added latency over calling the VLM directly.
+    Gateway(gateway::Args),
 }
 
 fn main() -> Result<()> {
@@ -38,5 +41,6 @@ fn main() -> Result<()> {
         Command::Presolve(args) => presolve::run(&args),
         Command::Physics(args) => physics::run(&args),
         Command::Grounding(args) => grounding::run(&args),
+        Command::Gateway(args) => gateway::run(&args),
     }
 }
