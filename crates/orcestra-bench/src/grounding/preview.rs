@@ -46,18 +46,22 @@ pub fn preview_timings(scene: &Scene, repetitions: usize) -> Result<PreviewTimin
     let mut setup = Vec::new();
     for _ in 0..repetitions.max(1) {
         let t = Instant::now();
-        let _ = Pipeline::new(scene.clone(), PipelineOptions::default()).context("pipeline session")?;
+        let _ =
+            Pipeline::new(scene.clone(), PipelineOptions::default()).context("pipeline session")?;
         setup.push(t.elapsed().as_secs_f64() * 1e3);
     }
     setup.sort_by(f64::total_cmp);
-    let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).context("pipeline session")?;
+    let mut pipeline =
+        Pipeline::new(scene.clone(), PipelineOptions::default()).context("pipeline session")?;
     let mut commands = Vec::new();
     for &command in COMMANDS {
         let mut times = Vec::new();
         let mut valid = false;
         for _ in 0..repetitions.max(1) {
             let t = Instant::now();
-            let (_, proposal) = pipeline.propose_command(command).with_context(|| command.to_owned())?;
+            let (_, proposal) = pipeline
+                .propose_command(command)
+                .with_context(|| command.to_owned())?;
             let validation = pipeline.validate(proposal);
             times.push(t.elapsed().as_secs_f64() * 1e3);
             valid = matches!(validation, Validation::Valid(_));
