@@ -30,6 +30,10 @@ impl Document for crate::MetricPlan {
     const KIND: &'static str = "metric_plan";
     const VERSION: u32 = crate::MetricPlan::SCHEMA_VERSION;
 }
+impl Document for crate::OperatorScript {
+    const KIND: &'static str = "operator_script";
+    const VERSION: u32 = crate::OperatorScript::SCHEMA_VERSION;
+}
 impl Document for crate::ValidationReport {
     const KIND: &'static str = "validation_report";
     const VERSION: u32 = crate::ValidationReport::SCHEMA_VERSION;

@@ -2,7 +2,8 @@
 //!
 //! World frame is right-handed, z up, metres and radians (REP-103). Frames are spelled in
 //! field names: `world_from_base` maps base-frame coordinates into the world frame.
-//! Every document (scene, episode, VLM response, metric plan, validation report) is
+//! Every document (scene, episode, VLM response, metric plan, validation report, operator
+//! script) is
 //! versioned JSON with a generated JSON Schema. This crate depends on no other crate of
 //! orcestra.
 
@@ -13,6 +14,7 @@ pub mod pose;
 pub mod robot;
 pub mod scene;
 pub mod schema;
+pub mod script;
 pub mod trajectory;
 pub mod validation;
 pub mod vlm;
@@ -26,6 +28,7 @@ pub use scene::{
     Camera, Colour, Floor, ImageSize, LabelledObject, ObjectCategory, ObjectShape,
     PinholeIntrinsics, PlacedRobot, Scene, SupportSurface,
 };
+pub use script::{OperatorScript, OperatorStep};
 pub use trajectory::{BaseRoute, JointTrajectory, JointTrajectoryPoint};
 pub use validation::{Condition, ConditionResult, RejectionReason, ValidationReport};
 pub use vlm::{

@@ -9,6 +9,7 @@ pub fn all_schemas() -> Vec<(&'static str, serde_json::Value)> {
         ("vlm_response", schema_of::<crate::VlmResponse>()),
         ("metric_plan", schema_of::<crate::MetricPlan>()),
         ("validation_report", schema_of::<crate::ValidationReport>()),
+        ("operator_script", schema_of::<crate::OperatorScript>()),
     ]
 }
 

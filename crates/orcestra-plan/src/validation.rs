@@ -244,3 +244,125 @@ impl ValidationReport {
         self.conditions.iter().find(|c| c.condition == condition)
     }
 }
+
+impl RejectionReason {
+    /// The waypoint this reason is about, when it names one (0-based).
+    pub fn waypoint_index(&self) -> Option<usize> {
+        use RejectionReason as R;
+        match self {
+            R::MissingGrounding { index, .. }
+            | R::UnknownObject { index, .. }
+            | R::NonFinite { index }
+            | R::Unreachable { index, .. }
+            | R::IkFailed { index, .. }
+            | R::InsideObstacle { index, .. }
+            | R::OffFloor { index }
+            | R::Unbalanced { index, .. } => Some(*index),
+            // A blocked segment ends at route point `segment` (0 starts at the base).
+            R::RouteBlocked { segment, .. } => Some(*segment),
+            _ => None,
+        }
+    }
+}
+
+/// The operator-facing sentence of a reason (waypoints numbered from 1, as on screen).
+impl std::fmt::Display for RejectionReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use RejectionReason as R;
+        match self {
+            R::NotPlaced { robot_id } => write!(f, "robot `{robot_id}` is not in the scene"),
+            R::DuplicateRobotId { robot_id } => {
+                write!(f, "robot id `{robot_id}` is in the scene more than once")
+            }
+            R::KindMismatch {
+                plan_kind,
+                embodiment,
+            } => write!(f, "a {plan_kind:?} plan does not suit a {embodiment:?}"),
+            R::NoGroundings => write!(f, "the language plan has no grounding or known object"),
+            R::MissingGrounding {
+                index,
+                grounding_id,
+            } => write!(
+                f,
+                "waypoint {} refers to grounding `{grounding_id}`, which the response lacks",
+                index + 1
+            ),
+            R::UnknownObject { index, label } => write!(
+                f,
+                "waypoint {} names `{label}`, which is not in the scene",
+                index + 1
+            ),
+            R::LowConfidence { label, kappa, tau } => write!(
+                f,
+                "`{label}` grounded with confidence {kappa:.2}, below τ = {tau:.2}"
+            ),
+            R::InvalidGrounding {
+                grounding_id,
+                detail,
+            } => write!(f, "grounding `{grounding_id}` is malformed: {detail}"),
+            R::NotGrounded {
+                grounding_id,
+                detail,
+            } => write!(
+                f,
+                "grounding `{grounding_id}` cannot be placed in 3-D: {detail}"
+            ),
+            R::EmptyPlan => write!(f, "the plan has no waypoints"),
+            R::NonFinite { index } => {
+                write!(f, "waypoint {} has a NaN or infinite coordinate", index + 1)
+            }
+            R::Unreachable { index, distance } => write!(
+                f,
+                "waypoint {} is {:.0} mm outside the workspace",
+                index + 1,
+                distance * 1000.0
+            ),
+            R::IkFailed { index, detail } => {
+                write!(f, "no IK solution towards waypoint {}: {detail}", index + 1)
+            }
+            R::Discontinuity {
+                sample,
+                joint,
+                jump,
+            } => write!(
+                f,
+                "the path jumps {jump:.2} rad in joint `{joint}` at sample {sample}"
+            ),
+            R::JointLimit {
+                joint,
+                value,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "joint `{joint}` would reach {value:.3} rad, outside [{lower:.3}, {upper:.3}]"
+            ),
+            R::Collision { sample, link, with } => {
+                write!(f, "link `{link}` would hit `{with}` (path sample {sample})")
+            }
+            R::InsideObstacle { index, obstacle } => {
+                write!(f, "waypoint {} lies inside `{obstacle}`", index + 1)
+            }
+            R::RouteBlocked {
+                segment,
+                obstacle,
+                at,
+            } => write!(
+                f,
+                "the route to point {} is blocked by `{obstacle}` at ({:.2}, {:.2})",
+                segment + 1,
+                at[0],
+                at[1]
+            ),
+            R::OffFloor { index } => write!(f, "route point {} is off the floor", index + 1),
+            R::Unbalanced { index, margin } => write!(
+                f,
+                "reaching waypoint {} would tip the robot: CoM {:.0} mm outside its support",
+                index + 1,
+                margin * 1000.0
+            ),
+            R::ContactRequested => write!(f, "the plan asks for contact (α), which is refused"),
+            R::Skipped { because } => write!(f, "not checked: {because}"),
+        }
+    }
+}
