@@ -11,6 +11,7 @@
 //! Front ends (CLI, desktop, headset, gateway) call this crate; they never call physics or
 //! IK directly.
 
+pub mod episodes;
 pub mod feasible;
 pub mod language;
 pub mod lifecycle;
@@ -21,13 +22,14 @@ pub mod replay;
 pub mod scene_model;
 pub mod validate;
 
+pub use episodes::{episode_from_plan, plan_from_episode};
 pub use lifecycle::{
     Confirmed, LanguageEvidence, Proposal, Rejected, Validated, Validation, WaypointEdit,
     WaypointGrounding,
 };
 pub use log::{LogEntry, PlanId, SessionLog, Stage};
-/// The twin's reports, as front ends see them.
-pub use orcestra_physics::{ExecutionReport, ReplayReport};
+/// The twin and its reports, as front ends see them (built by [`Pipeline::build_twin`]).
+pub use orcestra_physics::{ExecutionOptions, ExecutionReport, ReplayReport, TwinWorld};
 pub use pipeline::{Cancellable, EditRefused, Editable, Execution, Pipeline, PipelineOptions};
 pub use preview::Preview;
 pub use replay::{Placement, replay_in_scene};

@@ -3,7 +3,7 @@
 
 use orcestra_grounding::PointPolicy;
 use orcestra_physics::{ExecutionOptions, ExecutionReport, TwinWorld};
-use orcestra_plan::{MetricPlan, PlanMotion, Scene, VlmResponse, WorldTcpTarget};
+use orcestra_plan::{Episode, MetricPlan, PlanMotion, Scene, VlmResponse, WorldTcpTarget};
 
 use crate::PipelineError;
 use crate::language::metric_plan_from_response;
@@ -200,6 +200,32 @@ impl Pipeline {
             plan,
             language: None,
         }
+    }
+
+    /// Proposes the replay of a saved episode on the scene's robot with the episode's id (or
+    /// `robot_id`), relative to where that robot stands now ([`crate::plan_from_episode`]).
+    pub fn propose_episode(
+        &mut self,
+        episode: &Episode,
+        robot_id: Option<&str>,
+    ) -> Result<Proposal, PipelineError> {
+        let robot_id = robot_id.unwrap_or(&episode.robot_id);
+        let robot = self
+            .model
+            .scene()
+            .robot(robot_id)
+            .ok_or_else(|| PipelineError::NotInScene(robot_id.to_owned()))?;
+        let plan = crate::plan_from_episode(episode, robot)?;
+        tracing::info!(episode = %episode.name, robot = %robot_id, "episode proposed for replay");
+        Ok(self.propose(plan))
+    }
+
+    /// The episode that `plan` records when it is confirmed now: waypoints relative to its
+    /// robot's current base pose, `q0` the robot's current joints (`None`: robot not here).
+    pub fn episode_of(&self, name: &str, plan: &MetricPlan) -> Option<Episode> {
+        let robot = self.model.scene().robot(&plan.robot_id)?;
+        let q0 = self.model.current_joints(robot);
+        Some(crate::episode_from_plan(name, plan, robot, q0))
     }
 
     /// Proposes a language plan: grounds the response `R` into a metric plan.

@@ -1,0 +1,231 @@
+//! Episodes ↔ plans for front ends: a confirmed plan is recorded as a robot-relative episode
+//! `E = (r, e, T0, q0, {p_i}, ρ)` (eq. 1 of the seed), and an episode becomes a plan again
+//! relative to wherever its robot stands now — so a replay goes through the same
+//! validate → preview → confirm path as any other plan (nothing moves unconfirmed).
+
+use nalgebra::{Isometry3, Point3, Quaternion, UnitQuaternion};
+use orcestra_plan::{
+    Embodiment, Episode, EpisodeWaypoints, MetricPlan, PlacedRobot, PlanMotion, PlanSource,
+    TcpWaypoint, WorldTcpTarget,
+};
+
+use crate::PipelineError;
+
+/// Rotates an `[x, y, z, w]` quaternion by `rotation` (left-multiplied), renormalised.
+fn rotate_xyzw(rotation: &UnitQuaternion<f64>, q: [f64; 4]) -> [f64; 4] {
+    let q = rotation * UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2]));
+    [q.i, q.j, q.k, q.w]
+}
+
+/// The plan that replays `episode` on `robot` where it stands now: every base-frame waypoint
+/// goes through the robot's current `world_from_base` into the world frame (TCP orientations
+/// too); the playback rate is the episode's. Fails when the robot is another model.
+pub fn plan_from_episode(
+    episode: &Episode,
+    robot: &PlacedRobot,
+) -> Result<MetricPlan, PipelineError> {
+    if robot.model != episode.model {
+        return Err(PipelineError::InvalidOption(format!(
+            "episode `{}` was recorded on a {}, robot `{}` is a {}",
+            episode.name, episode.model, robot.id, robot.model
+        )));
+    }
+    let world_from_base = robot.world_from_base;
+    let motion = match &episode.waypoints {
+        EpisodeWaypoints::Tcp(waypoints) => PlanMotion::ArmTcpPath {
+            world_tcp_targets: waypoints
+                .iter()
+                .enumerate()
+                .map(|(i, w)| {
+                    let p = world_from_base * Point3::from(w.position);
+                    WorldTcpTarget {
+                        position: [p.x, p.y, p.z],
+                        orientation: w
+                            .orientation
+                            .map(|q| rotate_xyzw(&world_from_base.rotation, q)),
+                        note: format!("episode {} p{}", episode.name, i + 1),
+                    }
+                })
+                .collect(),
+        },
+        EpisodeWaypoints::Floor(points) => PlanMotion::BaseRoute {
+            world_route_points: points
+                .iter()
+                .map(|p| {
+                    let w = world_from_base * Point3::new(p[0], p[1], 0.0);
+                    [w.x, w.y]
+                })
+                .collect(),
+        },
+        EpisodeWaypoints::Hand { hand, targets } => PlanMotion::HumanoidReach {
+            hand: *hand,
+            world_hand_targets: targets
+                .iter()
+                .map(|p| {
+                    let w = world_from_base * Point3::from(*p);
+                    [w.x, w.y, w.z]
+                })
+                .collect(),
+        },
+    };
+    Ok(MetricPlan {
+        schema_version: MetricPlan::SCHEMA_VERSION,
+        robot_id: robot.id.clone(),
+        source: PlanSource::Manual,
+        motion,
+        contact_allowed: false,
+        playback_rate: episode.playback_rate,
+    })
+}
+
+/// The episode a plan records on `robot` (standing where it stood when the plan was
+/// confirmed, with joints `q0`; no joints for a mobile base): waypoints in that base frame.
+pub fn episode_from_plan(
+    name: &str,
+    plan: &MetricPlan,
+    robot: &PlacedRobot,
+    q0: Vec<f64>,
+) -> Episode {
+    let base_from_world: Isometry3<f64> = robot.world_from_base.inverse();
+    let waypoints = match &plan.motion {
+        PlanMotion::ArmTcpPath { world_tcp_targets } => EpisodeWaypoints::Tcp(
+            world_tcp_targets
+                .iter()
+                .map(|t| {
+                    let p = base_from_world * Point3::from(t.position);
+                    TcpWaypoint {
+                        position: [p.x, p.y, p.z],
+                        orientation: t
+                            .orientation
+                            .map(|q| rotate_xyzw(&base_from_world.rotation, q)),
+                    }
+                })
+                .collect(),
+        ),
+        PlanMotion::BaseRoute { world_route_points } => EpisodeWaypoints::Floor(
+            world_route_points
+                .iter()
+                .map(|p| {
+                    let b = base_from_world
+                        * Point3::new(p[0], p[1], robot.world_from_base.translation.z);
+                    [b.x, b.y]
+                })
+                .collect(),
+        ),
+        PlanMotion::HumanoidReach {
+            hand,
+            world_hand_targets,
+        } => EpisodeWaypoints::Hand {
+            hand: *hand,
+            targets: world_hand_targets
+                .iter()
+                .map(|p| {
+                    let b = base_from_world * Point3::from(*p);
+                    [b.x, b.y, b.z]
+                })
+                .collect(),
+        },
+    };
+    let q0 = if robot.model.embodiment() == Embodiment::MobileBase {
+        Vec::new()
+    } else {
+        q0
+    };
+    Episode {
+        schema_version: Episode::SCHEMA_VERSION,
+        name: name.to_owned(),
+        robot_id: robot.id.clone(),
+        model: robot.model.clone(),
+        embodiment: robot.model.embodiment(),
+        world_from_base_at_record: robot.world_from_base,
+        q0,
+        waypoints,
+        playback_rate: plan.playback_rate,
+        created: orcestra_plan::io::now_rfc3339(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use orcestra_plan::{RobotModel, planar_pose};
+
+    fn ur3_at(x: f64, y: f64, yaw: f64) -> PlacedRobot {
+        PlacedRobot {
+            id: "ur3".into(),
+            model: RobotModel::Ur3,
+            world_from_base: planar_pose(x, y, 0.75, yaw),
+            joint_positions: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn episode_round_trips_through_a_moved_robot() {
+        let recorded_on = ur3_at(0.0, 0.25, 0.0);
+        let q = UnitQuaternion::from_euler_angles(3.1, 0.1, 0.4);
+        let plan = MetricPlan {
+            schema_version: MetricPlan::SCHEMA_VERSION,
+            robot_id: "ur3".into(),
+            source: PlanSource::Manual,
+            motion: PlanMotion::ArmTcpPath {
+                world_tcp_targets: vec![WorldTcpTarget {
+                    position: [0.3, 0.1, 0.9],
+                    orientation: Some([q.i, q.j, q.k, q.w]),
+                    note: String::new(),
+                }],
+            },
+            contact_allowed: false,
+            playback_rate: 0.4,
+        };
+        let episode = episode_from_plan("e", &plan, &recorded_on, vec![0.0; 6]);
+        let EpisodeWaypoints::Tcp(w) = &episode.waypoints else {
+            panic!("a TCP episode")
+        };
+        assert!((w[0].position[0] - 0.3).abs() < 1e-12 && (w[0].position[1] + 0.15).abs() < 1e-12);
+        // Replayed where it was recorded: the same world targets.
+        let again = plan_from_episode(&episode, &recorded_on).unwrap();
+        let PlanMotion::ArmTcpPath { world_tcp_targets } = &again.motion else {
+            panic!("an arm plan")
+        };
+        let o = world_tcp_targets[0].orientation.unwrap();
+        let back = UnitQuaternion::from_quaternion(Quaternion::new(o[3], o[0], o[1], o[2]));
+        assert!(back.angle_to(&q) < 1e-9);
+        assert!((world_tcp_targets[0].position[2] - 0.9).abs() < 1e-12);
+        assert_eq!(again.playback_rate, 0.4);
+        // Moved and turned a quarter: the targets move and turn with the base.
+        let moved = ur3_at(1.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let PlanMotion::ArmTcpPath { world_tcp_targets } =
+            plan_from_episode(&episode, &moved).unwrap().motion
+        else {
+            panic!("an arm plan")
+        };
+        let p = world_tcp_targets[0].position;
+        assert!(
+            (p[0] - 1.15).abs() < 1e-12 && (p[1] - 0.3).abs() < 1e-12,
+            "{p:?}"
+        );
+        let o = world_tcp_targets[0].orientation.unwrap();
+        let turned = UnitQuaternion::from_quaternion(Quaternion::new(o[3], o[0], o[1], o[2]));
+        let expected = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2) * q;
+        assert!(turned.angle_to(&expected) < 1e-9);
+    }
+
+    #[test]
+    fn an_episode_of_another_model_is_refused() {
+        let plan = MetricPlan {
+            schema_version: MetricPlan::SCHEMA_VERSION,
+            robot_id: "ur3".into(),
+            source: PlanSource::Manual,
+            motion: PlanMotion::ArmTcpPath {
+                world_tcp_targets: Vec::new(),
+            },
+            contact_allowed: false,
+            playback_rate: 0.5,
+        };
+        let episode = episode_from_plan("e", &plan, &ur3_at(0.0, 0.0, 0.0), vec![0.0; 6]);
+        let mut kuka = ur3_at(0.0, 0.0, 0.0);
+        kuka.model = RobotModel::Kr600Fortec;
+        let err = plan_from_episode(&episode, &kuka).unwrap_err();
+        assert!(err.to_string().contains("recorded on a"), "{err}");
+    }
+}
