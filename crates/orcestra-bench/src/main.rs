@@ -4,6 +4,7 @@
 //! `cargo run --release -p orcestra-bench -- presolve --json`
 //! `cargo run --release -p orcestra-bench -- physics --json`
 //! `cargo run --release -p orcestra-bench -- grounding --json`
+//! `cargo run --release -p orcestra-bench -- render --json`
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -13,6 +14,7 @@ mod grounding;
 mod ik;
 mod physics;
 mod presolve;
+mod render;
 
 #[derive(Parser)]
 #[command(name = "orcestra-bench", about = "orcestra benchmarks (JSON output)")]
@@ -33,6 +35,8 @@ enum Command {
     Grounding(grounding::Args),
     /// The VLM gateway on loopback: lost requests and added latency over calling the VLM directly.
     Gateway(gateway::Args),
+    /// CPU time to prepare one frame of the default scene; lavapipe frame time (information).
+    Render(render::Args),
 }
 
 fn main() -> Result<()> {
@@ -42,5 +46,6 @@ fn main() -> Result<()> {
         Command::Physics(args) => physics::run(&args),
         Command::Grounding(args) => grounding::run(&args),
         Command::Gateway(args) => gateway::run(&args),
+        Command::Render(args) => render::run(&args),
     }
 }

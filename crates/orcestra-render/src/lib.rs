@@ -1,0 +1,47 @@
+//! orcestra's renderer on wgpu: scenes, robots from their URDF visuals and plan previews
+//! (waypoints, splines, TCP trails, routes, ghosts, reach volumes, grounding hits, the
+//! placement ghost, refused waypoints), lit, depth-tested, MSAA-antialiased, translucency
+//! sorted back to front.
+//!
+//! Three layers, kept apart so that the same drawing serves a desktop window, offscreen
+//! previews and (later) an OpenXR swapchain whose Vulkan device the runtime creates:
+//! - **what to draw**: [`SceneDrawer`] / [`DrawListBuilder`] turn a scene, robot poses and
+//!   [`Overlays`] into a [`DrawList`] — plain data, world frame (z up), no GPU;
+//! - **how to draw it**: [`Renderer`] takes the caller's device and queue and records a
+//!   frame into any [`RenderTarget`] for a given view and projection;
+//! - **where**: [`gpu`] opens a headless device, [`offscreen`] renders to PNG.
+//!
+//! The z-up world ↔ y-up renderer conversion lives in [`frames`] only.
+//! No window code lives here (the crate builds for `aarch64-linux-android`).
+
+pub mod builder;
+pub mod camera;
+pub mod draw;
+mod error;
+pub mod frames;
+pub mod gpu;
+pub mod image;
+pub mod mesh;
+pub mod mesh_load;
+pub mod offscreen;
+pub mod overlays;
+mod pipelines;
+pub mod renderer;
+pub mod robots;
+pub mod scene_draw;
+pub mod targets;
+
+pub use builder::DrawListBuilder;
+pub use camera::{FrameView, ViewCamera};
+pub use draw::{DrawItem, DrawList, Label, LabelKind, LinearRgba, MeshRef, OverlayBox, srgb};
+pub use error::RenderError;
+pub use gpu::Gpu;
+pub use image::{ImageDiff, RgbaImage};
+pub use offscreen::{OffscreenRenderer, OffscreenRequest, RenderStats, render_png};
+pub use overlays::{
+    GroundingMarker, Overlays, PathKind, PlacementGhost, Polyline, ReachVolume, RobotGhost,
+    WaypointMarker, WaypointState,
+};
+pub use renderer::{FrameStats, Lighting, Renderer};
+pub use scene_draw::{DrawOptions, RobotState, RobotStyle, SceneDrawer};
+pub use targets::{DEPTH_FORMAT, FrameTargets, RenderTarget};
