@@ -42,6 +42,12 @@ enum Command {
     /// Language path: command → response R → grounded plan → validation → preview; executes
     /// on the twin only with --confirm.
     Plan(commands::plan::PlanArgs),
+    /// Render a scene (with an episode's replay or a plan's preview over it) to a PNG,
+    /// offscreen on the wgpu renderer.
+    Render(commands::render::Args),
+    /// The desktop windowed debug mode: place twins, jog, teach, preview, confirm, execute,
+    /// the language path, episodes.
+    Desktop(commands::desktop::Args),
     /// Run the VLM gateway (axum, loopback by default; embedded interpreter without a VLM).
     Gateway(commands::gateway::Args),
     /// Print the JSON Schemas of orcestra's file formats.
@@ -50,7 +56,28 @@ enum Command {
     Demo(commands::demo::Args),
 }
 
+/// Mesa's Vulkan driver and winit look for a per-user runtime folder and complain on stderr
+/// without one (containers, CI): give them a private one.
+fn ensure_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let dir = std::env::temp_dir().join("orcestra-xdg-runtime");
+    if std::fs::create_dir_all(&dir).is_err() {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+    }
+    // SAFETY: called first thing in `main`, before any other thread exists, so nothing can
+    // read the environment concurrently.
+    unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+}
+
 fn main() -> ExitCode {
+    ensure_runtime_dir();
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_env("ORCESTRA_LOG")
@@ -77,6 +104,8 @@ fn main() -> ExitCode {
         Command::Replay(args) => commands::replay::run(&args),
         Command::Validate(args) => commands::plan::run_validate(&args),
         Command::Plan(args) => commands::plan::run_plan(&args),
+        Command::Render(args) => commands::render::run(&args),
+        Command::Desktop(args) => commands::desktop::run(&args),
         Command::Gateway(args) => commands::gateway::run(&args),
         Command::Schema(args) => commands::schema::run(&args),
         Command::Demo(args) => commands::demo::run(&args),

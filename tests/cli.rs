@@ -364,6 +364,21 @@ fn demo_teaches_saves_reloads_and_repositions() {
         let file = PathBuf::from(row["episode"].as_str().unwrap());
         assert!(file.is_file());
     }
+    // A preview picture of every plan next to the episodes (needs Mesa's Vulkan driver,
+    // which `cargo xtask test` installs).
+    assert!(
+        all["preview_pictures_skipped"].is_null(),
+        "preview pictures were skipped: {} (apt-get install -y mesa-vulkan-drivers libvulkan1)",
+        all["preview_pictures_skipped"]
+    );
+    let pictures = all["preview_pictures"].as_array().unwrap();
+    assert_eq!(pictures.len(), 6, "{pictures:?}");
+    for p in pictures {
+        let p = PathBuf::from(p.as_str().unwrap());
+        assert_eq!(p.parent(), Some(dir.as_path()), "next to the episodes");
+        let image = orcestra_render::RgbaImage::load_png(&p).unwrap();
+        assert!(image.distinct_colours() > 50, "{} looks blank", p.display());
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

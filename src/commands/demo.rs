@@ -6,6 +6,8 @@
 //!    route (wheel contact) — tracking figures per run.
 //! 3. Runs the language path through the shared pipeline: the seed's two Fig. 3 commands and
 //!    a G1 reach, each validated, previewed, confirmed and executed on the twin.
+//! 4. Writes a preview picture of every plan next to the episodes (`NAME.png`,
+//!    `language_N.png`), rendered offscreen; skipped with a note where no GPU adapter exists.
 
 use std::path::PathBuf;
 
@@ -19,6 +21,7 @@ use orcestra_plan::{Episode, PlacedRobot, Scene, WorldTcpTarget, planar_pose, ya
 use serde::Serialize;
 
 use super::print_json;
+use super::render::PreviewPictures;
 use super::teach::load_scene;
 use crate::{Failure, Outcome, ResultExt, bad_input};
 
@@ -92,10 +95,18 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
         rows.push(run_case(&scene, case, &args.out)?);
     }
     let mut twin_runs = Vec::new();
+    let mut pictures = PreviewPictures::default();
     for (case, row) in CASES.iter().zip(&rows) {
         let [x, y, yaw] = case.reposition;
-        let episode: Episode =
-            orcestra_plan::io::load(std::path::Path::new(&row.episode)).task()?;
+        let file = std::path::Path::new(&row.episode);
+        let episode: Episode = orcestra_plan::io::load(file).task()?;
+        replay_picture(
+            &scene,
+            &episode,
+            Some(Placement { x, y, yaw }),
+            &file.with_extension("png"),
+            &mut pictures,
+        )?;
         let report = orcestra_pipeline::replay_in_scene(
             scene.clone(),
             &episode,
@@ -115,17 +126,39 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             simulated_s: report.simulated_s,
         });
     }
-    twin_runs.push(scout_route(&scene, &args.out)?);
-    for command in DEMO_COMMANDS {
-        twin_runs.push(language_run(&scene, command)?);
+    twin_runs.push(scout_route(&scene, &args.out, &mut pictures)?);
+    for (i, command) in DEMO_COMMANDS.iter().enumerate() {
+        let picture = args.out.join(format!("language_{}.png", i + 1));
+        twin_runs.push(language_run(&scene, command, &picture, &mut pictures)?);
     }
     let all_completed = twin_runs.iter().all(|r| r.completed);
     if args.json {
-        print_json(&serde_json::json!({ "episodes": rows, "twin_runs": twin_runs }));
+        print_json(&serde_json::json!({
+            "episodes": rows,
+            "twin_runs": twin_runs,
+            "preview_pictures": pictures.written,
+            "preview_pictures_skipped": pictures.skipped,
+        }));
     } else {
         print_table(&rows);
         println!();
         print_twin_runs(&twin_runs);
+        println!();
+        match &pictures.skipped {
+            None => println!(
+                "preview pictures: {}",
+                pictures
+                    .written
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Some(why) => println!(
+                "preview pictures: {} written, the rest skipped: {why}",
+                pictures.written.len()
+            ),
+        }
     }
     Ok(if all_completed {
         Outcome::Ok
@@ -155,8 +188,34 @@ struct TwinRun {
     simulated_s: f64,
 }
 
+/// The preview picture of an episode's replay (validated where the robot is moved to).
+fn replay_picture(
+    scene: &Scene,
+    episode: &Episode,
+    placement: Option<Placement>,
+    out: &std::path::Path,
+    pictures: &mut PreviewPictures,
+) -> Result<(), Failure> {
+    let mut scene = scene.clone();
+    if let Some(Placement { x, y, yaw }) = placement {
+        let (z, _) = scene.support_at(x, y);
+        if let Some(r) = scene.robot_mut(&episode.robot_id) {
+            r.world_from_base = planar_pose(x, y, z, yaw);
+        }
+    }
+    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).task()?;
+    let proposal = pipeline.propose_episode(episode, None).task()?;
+    let validation = pipeline.validate(proposal);
+    pictures.write(pipeline.scene(), &validation, out);
+    Ok(())
+}
+
 /// Teaches a Scout V2 route around the traffic cone, saves it and drives it on the twin.
-fn scout_route(scene: &Scene, out: &std::path::Path) -> Result<TwinRun, Failure> {
+fn scout_route(
+    scene: &Scene,
+    out: &std::path::Path,
+    pictures: &mut PreviewPictures,
+) -> Result<TwinRun, Failure> {
     let robot = scene
         .robot("scout")
         .ok_or_else(|| bad_input("the scene has no robot `scout`"))?;
@@ -177,6 +236,7 @@ fn scout_route(scene: &Scene, out: &std::path::Path) -> Result<TwinRun, Failure>
     let (episode, _) = teach_base_episode(&spec, &points).task()?;
     let file = out.join("scout_patrol.json");
     orcestra_plan::io::save(&file, &episode).task()?;
+    replay_picture(scene, &episode, None, &file.with_extension("png"), pictures)?;
     let report = orcestra_pipeline::replay_in_scene(scene.clone(), &episode, None, None).task()?;
     Ok(TwinRun {
         run: "replay scout_patrol (3 route points)".into(),
@@ -192,14 +252,21 @@ fn scout_route(scene: &Scene, out: &std::path::Path) -> Result<TwinRun, Failure>
 }
 
 /// A command through the shared pipeline: interpret, ground, validate, confirm, execute.
-fn language_run(scene: &Scene, command: &str) -> Result<TwinRun, Failure> {
+fn language_run(
+    scene: &Scene,
+    command: &str,
+    picture: &std::path::Path,
+    pictures: &mut PreviewPictures,
+) -> Result<TwinRun, Failure> {
     let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).task()?;
     let (response, proposal) = pipeline.propose_command(command).task()?;
     let robot = response.plan.target_robot.clone();
-    let validated = match pipeline.validate(proposal) {
+    let validation = pipeline.validate(proposal);
+    pictures.write(pipeline.scene(), &validation, picture);
+    let validated = match validation {
         Validation::Valid(v) => v,
         Validation::Invalid(r) => {
-            let reasons: Vec<String> = r.report().reasons().map(|x| format!("{x:?}")).collect();
+            let reasons: Vec<String> = r.report().reasons().map(ToString::to_string).collect();
             return Ok(TwinRun {
                 run: format!("\"{command}\""),
                 robot,

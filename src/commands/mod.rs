@@ -1,11 +1,13 @@
 //! One module per subcommand.
 
 pub mod demo;
+pub mod desktop;
 pub mod episode;
 pub mod fk;
 pub mod gateway;
 pub mod ik;
 pub mod plan;
+pub mod render;
 pub mod replay;
 pub mod schema;
 pub mod teach;

@@ -240,7 +240,7 @@ pub fn print_report(report: &ValidationReport) {
         let mark = if c.passed { "ok " } else { "FAIL" };
         println!("  {mark} {:?}", c.condition);
         for r in &c.reasons {
-            println!("        {r:?}");
+            println!("        {r}");
         }
     }
 }

@@ -2,8 +2,9 @@
 //! `.cargo/config.toml`).
 //!
 //! - `cargo xtask test`: the whole test suite, exactly what `.ci/run` runs. Installs missing
-//!   Debian packages when run as root, points the tests at the vendor robot descriptions in
-//!   `../shared/robots`, and runs `cargo test --workspace --release` once.
+//!   Debian packages when run as root (Mesa's software Vulkan, Xvfb, X client libraries),
+//!   points the tests at the vendor robot descriptions in `../shared/robots`, and runs
+//!   `cargo test --workspace --release` once.
 //! - `cargo xtask schemas`: regenerates `assets/schemas/*.schema.json` from the plan types.
 
 use std::path::{Path, PathBuf};
@@ -11,8 +12,25 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
-/// Debian packages the test suite needs, with the command that proves each is present.
-const DEBIAN_PACKAGES: &[(&str, &str)] = &[];
+/// Debian packages the test suite needs, with the command that proves each is present:
+/// Mesa's software Vulkan driver (lavapipe) and the Vulkan loader for the offscreen render
+/// tests, Xvfb and the X client libraries winit loads for the desktop window test.
+const DEBIAN_PACKAGES: &[(&str, &str)] = &[
+    (
+        "mesa-vulkan-drivers",
+        "dpkg -s mesa-vulkan-drivers >/dev/null 2>&1",
+    ),
+    ("libvulkan1", "dpkg -s libvulkan1 >/dev/null 2>&1"),
+    ("xvfb", "command -v Xvfb >/dev/null 2>&1"),
+    ("libx11-xcb1", "dpkg -s libx11-xcb1 >/dev/null 2>&1"),
+    ("libxcursor1", "dpkg -s libxcursor1 >/dev/null 2>&1"),
+    ("libxrandr2", "dpkg -s libxrandr2 >/dev/null 2>&1"),
+    ("libxi6", "dpkg -s libxi6 >/dev/null 2>&1"),
+    (
+        "libxkbcommon-x11-0",
+        "dpkg -s libxkbcommon-x11-0 >/dev/null 2>&1",
+    ),
+];
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -53,6 +71,17 @@ fn test(extra: &[String]) -> Result<()> {
                 vendor.display()
             );
         }
+    }
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Mesa and winit look for a runtime folder; without one they print warnings.
+        let xdg = root.join("target/xdg-runtime");
+        std::fs::create_dir_all(&xdg)?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&xdg, std::fs::Permissions::from_mode(0o700))?;
+        }
+        cmd.env("XDG_RUNTIME_DIR", xdg);
     }
     let status = cmd.status().context("running cargo test")?;
     if !status.success() {
@@ -100,7 +129,7 @@ fn install_debian_packages() -> Result<()> {
         Ok(())
     };
     apt(&["update", "-q"])?;
-    let mut install = vec!["install", "-y", "-q", "--no-install-recommends"];
+    let mut install = vec!["install", "-y", "-q"];
     install.extend(&missing);
     apt(&install)
 }
