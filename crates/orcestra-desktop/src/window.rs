@@ -325,8 +325,11 @@ impl ApplicationHandler for App {
                     let h = f64::from(self.size().1);
                     if self.mouse.right || (self.mouse.left && self.mouse.shift) {
                         self.camera.pan(dx, dy, h);
+                        // Image-space boxes belong to the view that was sent.
+                        self.state.image_boxes.clear();
                     } else if self.mouse.left && self.state.tool != Tool::Place {
                         self.camera.orbit(dx, dy);
+                        self.state.image_boxes.clear();
                     }
                     if let Some((sx, sy)) = self.mouse.press_at
                         && (x - sx).hypot(y - sy) > 4.0
@@ -375,6 +378,7 @@ impl ApplicationHandler for App {
                         (self.state.teach_depth * 1.06f64.powf(steps)).clamp(0.2, 8.0);
                 } else {
                     self.camera.zoom(steps);
+                    self.state.image_boxes.clear();
                 }
             }
             WindowEvent::KeyboardInput { event, .. }

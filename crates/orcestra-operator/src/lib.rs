@@ -10,6 +10,7 @@
 //! or async-runtime dependency lives here: the crate builds for `aarch64-linux-android`.
 
 pub mod exec;
+pub mod language;
 pub mod picking;
 pub mod state;
 mod teach;

@@ -131,6 +131,9 @@ pub struct AppState {
     pub command_text: String,
     /// Grounding hits of the last language plan.
     pub groundings: Vec<GroundingMarker>,
+    /// The last gateway response's groundings over the image that was sent (fractions of
+    /// the view; front ends clear them when the view moves).
+    pub image_boxes: Vec<orcestra_render::OverlayBox>,
     /// Gateway URL for the language path (`None`: the embedded interpreter).
     pub gateway_url: Option<String>,
     /// A command sent to the gateway and not answered yet (the front end owns the request).
@@ -182,6 +185,7 @@ impl AppState {
             reach_shown: BTreeSet::new(),
             command_text: String::new(),
             groundings: Vec::new(),
+            image_boxes: Vec::new(),
             gateway_url: None,
             pending_command: None,
             messages: Vec::new(),

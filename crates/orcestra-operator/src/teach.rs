@@ -7,7 +7,7 @@ use orcestra_plan::{
     Embodiment, Episode, Hand, MetricPlan, PlacedRobot, PlanMotion, PlanSource, RejectionReason,
     WorldTcpTarget,
 };
-use orcestra_render::{GroundingMarker, RobotState};
+use orcestra_render::RobotState;
 
 use crate::exec::ExecutionJob;
 use crate::state::{AppState, Level, PlanStage, TaughtPoint};
@@ -73,7 +73,7 @@ fn reason_text(r: &RejectionReason) -> String {
 
 impl AppState {
     /// A plan's waypoints as taught points (floor route points at floor height).
-    fn taught_points_of(&self, plan: &MetricPlan) -> Vec<TaughtPoint> {
+    pub(crate) fn taught_points_of(&self, plan: &MetricPlan) -> Vec<TaughtPoint> {
         plan.waypoint_coordinates()
             .into_iter()
             .filter(|c| c.len() >= 2)
@@ -188,7 +188,7 @@ impl AppState {
         Ok(())
     }
 
-    fn validate(&mut self, proposal: Proposal) {
+    pub(crate) fn validate(&mut self, proposal: Proposal) {
         let Some(pipeline) = self.pipeline.as_mut() else {
             return;
         };
@@ -290,6 +290,7 @@ impl AppState {
             PlanStage::None => {}
         }
         self.groundings.clear();
+        self.image_boxes.clear();
     }
 
     /// Advances the animation; when the execution is over, takes the twin's result.
@@ -401,118 +402,6 @@ impl AppState {
             PlanStage::Validated(_) => self.confirm(),
             _ => Err(format!("jog refused: {}", self.reasons.join("; "))),
         }
-    }
-
-    /// The language path: the embedded interpreter turns `text` into a response, the pipeline
-    /// grounds and validates it; the groundings and the plan are shown for editing before
-    /// Confirm.
-    pub fn run_command(&mut self, text: &str) -> Result<(), String> {
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
-        self.cancel();
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let (_, proposal) = pipeline
-            .propose_command(text)
-            .map_err(|e| format!("command not understood: {e}"))?;
-        self.show_language_proposal(text, proposal);
-        Ok(())
-    }
-
-    /// The language path as the command box uses it: with a gateway URL set, the command
-    /// becomes [`Self::pending_command`] (the front end sends the view, the scene and the
-    /// command and answers with [`Self::accept_response`] or [`Self::command_failed`]);
-    /// without one the embedded interpreter answers at once ([`Self::run_command`]).
-    pub fn request_command(&mut self, text: &str) -> Result<(), String> {
-        let Some(url) = self.gateway_url.clone() else {
-            return self.run_command(text);
-        };
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
-        if let Some(p) = &self.pending_command {
-            return Err(format!("still waiting for the gateway on \"{p}\""));
-        }
-        self.cancel();
-        self.pending_command = Some(text.to_owned());
-        self.say(
-            Level::Info,
-            format!("\"{text}\": asking the gateway at {url}"),
-        );
-        Ok(())
-    }
-
-    /// The language path with a response `R` from elsewhere (a gateway's VLM, fetched by the
-    /// front end off the UI thread): grounded, validated and shown like [`Self::run_command`].
-    /// `camera` is the camera of the image that was sent: it replaces the scene's camera so
-    /// that R's pixel coordinates ground along that camera's rays.
-    pub fn accept_response(
-        &mut self,
-        text: &str,
-        response: &orcestra_plan::VlmResponse,
-        camera: Option<orcestra_plan::Camera>,
-    ) -> Result<(), String> {
-        self.pending_command = None;
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
-        self.cancel();
-        if let Some(camera) = camera {
-            self.scene.camera = Some(camera);
-            self.rebuild_pipeline()?;
-        }
-        self.say(
-            Level::Info,
-            format!(
-                "\"{text}\": response from {:?} ({})",
-                response.diagnostics.source, response.diagnostics.model
-            ),
-        );
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let proposal = pipeline.propose_response(text, response);
-        self.show_language_proposal(text, proposal);
-        Ok(())
-    }
-
-    /// The gateway could not answer the pending command: nothing is proposed, the reason is
-    /// shown.
-    pub fn command_failed(&mut self, error: &str) {
-        let text = self.pending_command.take().unwrap_or_default();
-        self.say(
-            Level::Error,
-            format!("\"{text}\": the gateway failed: {error}"),
-        );
-    }
-
-    fn show_language_proposal(&mut self, text: &str, proposal: Proposal) {
-        self.groundings = proposal
-            .language()
-            .map(|l| {
-                l.waypoint_grounding
-                    .iter()
-                    .filter_map(|g| {
-                        g.world_point.map(|p| GroundingMarker {
-                            world: Point3::from(p),
-                            label: g.label.clone().or_else(|| Some(g.hit.clone())),
-                        })
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        let robot_id = proposal.plan().robot_id.clone();
-        if self.scene.robot(&robot_id).is_some() {
-            self.selected = Some(robot_id);
-        }
-        self.waypoints = self.taught_points_of(proposal.plan());
-        self.say(
-            Level::Info,
-            format!(
-                "\"{text}\": {} grounding(s), {} waypoint(s)",
-                self.groundings.len(),
-                self.waypoints.len()
-            ),
-        );
-        self.validate(proposal);
     }
 
     /// Saves the last executed plan as an episode.

@@ -162,6 +162,7 @@ impl AppState {
             });
         }
         o.grounding_markers = self.groundings.clone();
+        o.image_boxes = self.image_boxes.clone();
         let ids: Vec<String> = self.reach_shown.iter().cloned().collect();
         for id in ids {
             if let Some((centre, radius)) = self.reach_shell(&id) {

@@ -150,6 +150,60 @@ fn language_plan_is_edited_confirmed_saved_and_replayed_after_moving() {
 }
 
 #[test]
+fn a_gateway_answer_for_the_sent_view_grounds_in_that_view_and_boxes_its_groundings() {
+    let mut s = state();
+    s.gateway_url = Some("http://127.0.0.1:9".into());
+    let command = "move the gripper to the orange cube, then to the black box";
+    s.request_command(command).unwrap();
+    assert_eq!(s.pending_command.as_deref(), Some(command));
+    assert!(s.request_command("again").is_err(), "one request at a time");
+    // What the front end sends: the scene with the view's camera. A gateway without a VLM
+    // answers with the embedded interpreter, from that camera.
+    let view = orcestra_render::ViewCamera::look_at(
+        Point3::new(1.3, -1.0, 1.6),
+        Point3::new(0.3, 0.3, 0.8),
+    );
+    let camera = view.to_scene_camera((800, 600)).unwrap();
+    let mut sent = s.scene.clone();
+    sent.camera = Some(camera.clone());
+    let response = orcestra_interpreter::interpret(command, &sent).unwrap();
+    s.accept_response(command, &response, Some(camera.clone()))
+        .unwrap();
+    assert!(s.pending_command.is_none());
+    assert_eq!(
+        s.scene.camera.as_ref(),
+        Some(&camera),
+        "grounds in the sent view"
+    );
+    let PlanStage::Validated(_) = &s.stage else {
+        panic!("{:?}", s.reasons)
+    };
+    assert_eq!(s.image_boxes.len(), 2, "one box per grounding");
+    // The orange cube's box contains where the cube projects in the view.
+    let cube = s
+        .scene
+        .objects
+        .iter()
+        .find(|o| o.label == "orange cube")
+        .unwrap();
+    let ([x, y], _) = view.project(&cube.world_grasp_point(), (800, 600)).unwrap();
+    let (fx, fy) = ((x / 800.0) as f32, (y / 600.0) as f32);
+    assert!(
+        s.image_boxes
+            .iter()
+            .any(|b| b.min[0] <= fx && fx <= b.max[0] && b.min[1] <= fy && fy <= b.max[1]),
+        "({fx}, {fy}) in {:?}",
+        s.image_boxes
+    );
+    assert!(!s.overlays().image_boxes.is_empty());
+    // A failed request proposes nothing and says why.
+    s.request_command(command).unwrap();
+    s.command_failed("connection refused");
+    assert!(s.pending_command.is_none());
+    assert!(s.errors().iter().any(|e| e.contains("connection refused")));
+}
+
+#[test]
 fn tcp_jog_moves_the_tool() {
     let mut s = state();
     s.select("ur3").unwrap();
