@@ -565,3 +565,35 @@ fn plan_goes_through_the_gateway_end_to_end() {
     );
     assert_eq!(plan["executed"], false);
 }
+
+#[test]
+fn the_example_episodes_check_and_render_where_their_robots_stand() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("episodes");
+    let mut episodes: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("episodes/ holds the example episodes")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    episodes.sort();
+    assert!(episodes.len() >= 3, "{episodes:?}");
+    let out_dir = temp_dir("examples");
+    for episode in &episodes {
+        let e = episode.to_str().unwrap();
+        let out = orcestra(&["episode", "check", e]);
+        assert_eq!(code(&out), 0, "{e}: {}", String::from_utf8_lossy(&out.stderr));
+        let png = out_dir.join("e.png");
+        let out = orcestra(&[
+            "render",
+            "--episode",
+            e,
+            "--size",
+            "160x120",
+            "--out",
+            png.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(code(&out), 0, "{e}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(stdout_json(&out)["valid"], true, "{e} replays in the default scene");
+    }
+    std::fs::remove_dir_all(&out_dir).unwrap();
+}
