@@ -77,6 +77,13 @@ fn ensure_runtime_dir() {
 }
 
 fn main() -> ExitCode {
+    // `orcestra schema | head`: a closed pipe ends the process quietly, as for any Unix
+    // filter, instead of a panic in `println!`.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     ensure_runtime_dir();
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -84,6 +91,7 @@ fn main() -> ExitCode {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
