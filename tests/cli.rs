@@ -580,7 +580,12 @@ fn the_example_episodes_check_and_render_where_their_robots_stand() {
     for episode in &episodes {
         let e = episode.to_str().unwrap();
         let out = orcestra(&["episode", "check", e]);
-        assert_eq!(code(&out), 0, "{e}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            code(&out),
+            0,
+            "{e}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let png = out_dir.join("e.png");
         let out = orcestra(&[
             "render",
@@ -592,8 +597,17 @@ fn the_example_episodes_check_and_render_where_their_robots_stand() {
             png.to_str().unwrap(),
             "--json",
         ]);
-        assert_eq!(code(&out), 0, "{e}: {}", String::from_utf8_lossy(&out.stderr));
-        assert_eq!(stdout_json(&out)["valid"], true, "{e} replays in the default scene");
+        assert_eq!(
+            code(&out),
+            0,
+            "{e}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            stdout_json(&out)["valid"],
+            true,
+            "{e} replays in the default scene"
+        );
     }
     std::fs::remove_dir_all(&out_dir).unwrap();
 }
