@@ -231,7 +231,42 @@ impl Gfx {
         draw: &DrawList,
         egui: &mut EguiFrame,
     ) -> Result<RgbaImage, DesktopError> {
-        let (w, h) = self.size();
+        let size = self.size();
+        let image = self.capture(size, |gfx, encoder, view| {
+            gfx.encode(encoder, view, frame, draw, egui)
+        });
+        self.free(egui);
+        image
+    }
+
+    /// The 3-D view alone (no panels) at `size` pixels, which need not be the window's: what
+    /// the language path sends to the gateway, rendered at the size the VLM takes so that
+    /// nothing is resampled on the way.
+    pub fn view_image(
+        &mut self,
+        frame: &FrameView,
+        draw: &DrawList,
+        size: (u32, u32),
+    ) -> Result<RgbaImage, DesktopError> {
+        let targets = FrameTargets::new(&self.device, self.config.format, SAMPLES, size);
+        self.capture(size, |gfx, encoder, view| {
+            gfx.renderer
+                .render(encoder, &targets.target(view), frame, draw)
+                .map(|_| ())
+                .map_err(|e| DesktopError::Gpu(e.to_string()))
+        })
+    }
+
+    /// Records `record` into a fresh texture of `size` and reads the pixels back (RGBA).
+    fn capture(
+        &mut self,
+        (w, h): (u32, u32),
+        record: impl FnOnce(
+            &mut Self,
+            &mut wgpu::CommandEncoder,
+            &wgpu::TextureView,
+        ) -> Result<(), DesktopError>,
+    ) -> Result<RgbaImage, DesktopError> {
         let texture = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("screenshot"),
             size: wgpu::Extent3d {
@@ -260,7 +295,7 @@ impl Gfx {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("screenshot"),
             });
-        self.encode(&mut encoder, &view, frame, draw, egui)?;
+        record(self, &mut encoder, &view)?;
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &texture,
@@ -283,7 +318,6 @@ impl Gfx {
             },
         );
         self.queue.submit(Some(encoder.finish()));
-        self.free(egui);
         let (tx, rx) = std::sync::mpsc::channel();
         buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);

@@ -152,7 +152,14 @@ impl App {
             return;
         };
         let Some(gfx) = self.gfx.as_mut() else { return };
-        let size = gfx.size();
+        // The size the gateway sends to the VLM (sides multiples of 32 within its pixel
+        // budget): rendered at that size, the view goes through without resampling.
+        let (w, h) = gfx.size();
+        let size = orcestra_gateway::image_prep::target_size(
+            w,
+            h,
+            orcestra_gateway::config::DEFAULT_MAX_IMAGE_PIXELS,
+        );
         let view = self.camera.view();
         let camera = match view.to_scene_camera(size) {
             Ok(c) => c,
@@ -167,12 +174,7 @@ impl App {
                     .drawer
                     .draw_list(&scene, &self.state.robot_states(), &Default::default())
                     .map_err(|e| e.to_string())?;
-                let mut no_ui = EguiFrame {
-                    jobs: Vec::new(),
-                    textures: egui::TexturesDelta::default(),
-                    pixels_per_point: 1.0,
-                };
-                gfx.offscreen(&frame, &draw, &mut no_ui)
+                gfx.view_image(&frame, &draw, size)
                     .map_err(|e| e.to_string())
             })
             .and_then(|img| img.encode_png());

@@ -122,6 +122,10 @@ pub fn check_reference(name: &str, image: &RgbaImage) {
         .join("tests/reference")
         .join(format!("{name}.png"));
     if std::env::var("ORCESTRA_BLESS").is_ok_and(|v| v == "1") {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "ORCESTRA_BLESS under CI would make the reference comparison pass by construction"
+        );
         image
             .save_png(&reference)
             .unwrap_or_else(|e| panic!("blessing {name}: {e}"));
