@@ -268,6 +268,15 @@ fn the_language_path_goes_through_a_gateway_with_the_view_and_its_camera() {
     let request = &requests[0];
     let image = RgbaImage::load_png(&request.join("image.png")).expect("the view as PNG");
     assert!(image.distinct_colours() > 30, "the view is not blank");
+    assert_eq!(
+        orcestra_gateway::image_prep::target_size(
+            image.width,
+            image.height,
+            orcestra_gateway::config::DEFAULT_MAX_IMAGE_PIXELS
+        ),
+        (image.width, image.height),
+        "the view is sent at the size the VLM takes: nothing to resample"
+    );
     let scene: serde_json::Value =
         serde_json::from_slice(&std::fs::read(request.join("scene.json")).unwrap()).unwrap();
     let camera = &scene["camera"];
