@@ -2,35 +2,10 @@
 //! input) and error messages on bad input.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn orcestra(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_orcestra"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run orcestra")
-}
-
-fn stdout_json(out: &Output) -> serde_json::Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "stdout is not JSON ({e}): {}\nstderr: {}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        )
-    })
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("orcestra-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn code(out: &Output) -> i32 {
-    out.status.code().expect("exit code")
-}
+mod common;
+use common::{code, orcestra, stdout_json, temp_dir};
 
 fn vendor_dir() -> PathBuf {
     if let Some(dir) = std::env::var_os("ORCESTRA_VENDOR_ROBOTS") {

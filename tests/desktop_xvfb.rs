@@ -15,6 +15,9 @@ use nalgebra::Point3;
 use orcestra_desktop::orbit::OrbitCamera;
 use orcestra_render::RgbaImage;
 
+mod common;
+use common::looks_like;
+
 const INSTALL: &str = "apt-get install -y xvfb mesa-vulkan-drivers libvulkan1 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0";
 
 struct Xvfb(Option<Child>);
@@ -90,14 +93,6 @@ fn scene_path() -> PathBuf {
     // The frozen copy of the default scene the render crate's reference pictures use.
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("crates/orcestra-render/tests/reference/reference_scene.json")
-}
-
-fn looks_like(p: [u8; 4], c: [f32; 3], tol: f32) -> bool {
-    let v = [p[0], p[1], p[2]].map(|x| f32::from(x) / 255.0);
-    let dot: f32 = v.iter().zip(&c).map(|(a, b)| a * b).sum();
-    let norm: f32 = c.iter().map(|x| x * x).sum();
-    let k = (dot / norm.max(1e-6)).clamp(0.45, 1.25);
-    v.iter().zip(&c).all(|(a, b)| (a - k * b).abs() <= tol)
 }
 
 /// Runs `orcestra desktop --script` with `steps` (plus `extra` arguments) on `display` and

@@ -3,41 +3,12 @@
 //! bad input. The checks look at the pictures: what is drawn lands where it projects.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod common;
+use common::{log, looks_like, orcestra, temp_dir};
 
 use nalgebra::Point3;
 use orcestra_render::{RgbaImage, ViewCamera, overlays::palette};
-
-fn orcestra(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_orcestra"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run orcestra")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("orcestra-render-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn log(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
-/// Whether a pixel has the hue of `c` (any shade: lighting scales it).
-fn looks_like(p: [u8; 4], c: [f32; 3], tol: f32) -> bool {
-    let v = [p[0], p[1], p[2]].map(|x| f32::from(x) / 255.0);
-    let dot: f32 = v.iter().zip(&c).map(|(a, b)| a * b).sum();
-    let norm: f32 = c.iter().map(|x| x * x).sum();
-    let k = (dot / norm.max(1e-6)).clamp(0.45, 1.25);
-    v.iter().zip(&c).all(|(a, b)| (a - k * b).abs() <= tol)
-}
 
 /// How many pixels within `r` of `at` look like `c`.
 fn count_near(image: &RgbaImage, at: [f64; 2], r: i64, c: [f32; 3], tol: f32) -> usize {

@@ -54,9 +54,7 @@ impl AppState {
     /// grounds and validates it; the groundings and the plan are shown for editing before
     /// Confirm.
     pub fn run_command(&mut self, text: &str) -> Result<(), String> {
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
+        self.ensure_idle()?;
         self.cancel();
         let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
         let (_, proposal) = pipeline
@@ -74,9 +72,7 @@ impl AppState {
         let Some(url) = self.gateway_url.clone() else {
             return self.run_command(text);
         };
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
+        self.ensure_idle()?;
         if let Some(p) = &self.pending_command {
             return Err(format!("still waiting for the gateway on \"{p}\""));
         }
@@ -100,9 +96,7 @@ impl AppState {
         camera: Option<orcestra_plan::Camera>,
     ) -> Result<(), String> {
         self.pending_command = None;
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
+        self.ensure_idle()?;
         self.cancel();
         if let Some(camera) = camera {
             self.image_boxes = image_boxes(response, &camera);

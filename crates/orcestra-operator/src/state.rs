@@ -232,6 +232,22 @@ impl AppState {
         self.job.is_some()
     }
 
+    /// Refuses an action while the twin executes.
+    pub(crate) fn ensure_idle(&self) -> Result<(), String> {
+        if self.executing() {
+            return Err("wait for the execution to finish".into());
+        }
+        Ok(())
+    }
+
+    /// The selected robot, when nothing executes.
+    pub(crate) fn idle_selected_robot(&self) -> Result<PlacedRobot, String> {
+        self.ensure_idle()?;
+        self.selected_robot()
+            .cloned()
+            .ok_or_else(|| "select a robot first".to_owned())
+    }
+
     pub(crate) fn rebuild_pipeline(&mut self) -> Result<(), String> {
         let p = Pipeline::new(self.scene.clone(), PipelineOptions::default())
             .map_err(|e| format!("pipeline: {e}"))?;
@@ -383,9 +399,7 @@ impl AppState {
 
     /// Sets one joint of a robot in the scene snapshot (joint jog; the twin is rebuilt).
     pub fn set_joint(&mut self, id: &str, index: usize, value: f64) -> Result<(), String> {
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
+        self.ensure_idle()?;
         let model = self
             .scene
             .robot(id)

@@ -100,13 +100,7 @@ impl AppState {
     /// refused (red, with its reason) and left out of the plan. For the Scout the point is
     /// put on the floor.
     pub fn add_waypoint(&mut self, world: Point3<f64>) -> Result<(), String> {
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
-        let robot = self
-            .selected_robot()
-            .cloned()
-            .ok_or("select a robot first")?;
+        let robot = self.idle_selected_robot()?;
         if self.waypoints_executed {
             // The executed plan's waypoints stay on screen until teaching starts again.
             self.waypoints.clear();
@@ -373,13 +367,7 @@ impl AppState {
     /// `rotation` (world roll/pitch/yaw, rad), planned, validated and executed through the
     /// pipeline.
     pub fn jog_tcp(&mut self, delta: [f64; 3], rotation: [f64; 3]) -> Result<(), String> {
-        if self.executing() {
-            return Err("wait for the execution to finish".into());
-        }
-        let robot = self
-            .selected_robot()
-            .cloned()
-            .ok_or("select a robot first")?;
+        let robot = self.idle_selected_robot()?;
         if robot.model.embodiment() != Embodiment::Manipulator {
             return Err("TCP jog is for arms".into());
         }
