@@ -23,14 +23,24 @@ pub const READY_SIDE_M: f64 = 0.05;
 /// Height of the ready pose above the torso frame, m.
 pub const READY_UP_M: f64 = 0.25;
 
-/// IK settings of the humanoid's reach: the 7-DoF arm is solved numerically offline, so it
-/// gets a larger budget than an interactive solve.
+/// Random restarts of the humanoid's position solves: the 7-DoF arm is solved numerically
+/// offline, with a budget counted in restarts (reproducible whatever the machine's load);
+/// the wall-clock timeout is only a safety net far above what the restarts take.
+pub const REACH_RESTARTS: usize = 100;
+
+/// IK settings of the humanoid's reach.
 fn humanoid_ik_options() -> IkOptions {
     IkOptions {
-        timeout: std::time::Duration::from_millis(50),
+        timeout: std::time::Duration::from_millis(500),
+        max_restarts: REACH_RESTARTS,
         ..IkOptions::default()
     }
 }
+
+/// Random restarts of the held-orientation attempt: it is a refinement (the position-only
+/// solve follows when it fails), so it gets a small, fixed budget — counted, not timed, so
+/// the outcome does not depend on how busy the machine is.
+pub const HELD_ORIENTATION_RESTARTS: usize = 4;
 
 /// How far above each hand target the reach passes first, m.
 pub const PRE_REACH_RISE_M: f64 = 0.1;
@@ -92,8 +102,11 @@ pub fn check(
         torso_from_palm_rotation
             .and_then(|rotation| {
                 let pose = nalgebra::Isometry3::from_parts(point.coords.into(), rotation);
-                arm.solve(&IkTarget::Pose(pose), seed, &humanoid_ik_options())
-                    .ok()
+                let options = IkOptions {
+                    max_restarts: HELD_ORIENTATION_RESTARTS,
+                    ..humanoid_ik_options()
+                };
+                arm.solve(&IkTarget::Pose(pose), seed, &options).ok()
             })
             .map_or_else(
                 || arm.solve(&IkTarget::Position(point), seed, &humanoid_ik_options()),
