@@ -6,6 +6,9 @@
 //!   points the tests at the vendor robot descriptions in `../shared/robots`, and runs
 //!   `cargo test --workspace --release` once.
 //! - `cargo xtask schemas`: regenerates `assets/schemas/*.schema.json` from the plan types.
+//! - `cargo xtask check-android`: type-checks the crates that go into the Quest APK for
+//!   `aarch64-linux-android` (adds the target with rustup when missing), so a desktop-only
+//!   dependency below the front ends is caught before anyone packages an APK.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,8 +40,9 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("test") => test(&args[1..]),
         Some("schemas") => schemas(),
+        Some("check-android") => check_android(),
         _ => {
-            eprintln!("usage: cargo xtask <test [cargo test args..] | schemas>");
+            eprintln!("usage: cargo xtask <test [cargo test args..] | schemas | check-android>");
             std::process::exit(2);
         }
     }
@@ -132,6 +136,59 @@ fn install_debian_packages() -> Result<()> {
     let mut install = vec!["install", "-y", "-q"];
     install.extend(&missing);
     apt(&install)
+}
+
+/// The library crates that end up in the Quest APK (everything but the gateway, the bench,
+/// xtask and the desktop front ends).
+const APK_CRATES: &[&str] = &[
+    "orcestra-plan",
+    "orcestra-robot-model",
+    "orcestra-kinematics",
+    "orcestra-physics",
+    "orcestra-grounding",
+    "orcestra-interpreter",
+    "orcestra-pipeline",
+    "orcestra-render",
+    "orcestra-operator",
+];
+
+const ANDROID_TARGET: &str = "aarch64-linux-android";
+
+fn check_android() -> Result<()> {
+    let root = workspace_root();
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .current_dir(&root)
+        .output()
+        .context("running rustup")?;
+    if !String::from_utf8_lossy(&installed.stdout)
+        .lines()
+        .any(|l| l.trim() == ANDROID_TARGET)
+    {
+        let status = Command::new("rustup")
+            .args(["target", "add", ANDROID_TARGET])
+            .current_dir(&root)
+            .status()
+            .context("running rustup target add")?;
+        if !status.success() {
+            bail!("rustup target add {ANDROID_TARGET} failed ({status})");
+        }
+    }
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(&root)
+        .args(["check", "--target", ANDROID_TARGET]);
+    for krate in APK_CRATES {
+        cmd.args(["-p", krate]);
+    }
+    let status = cmd.status().context("running cargo check")?;
+    if !status.success() {
+        bail!("the APK crates do not build for {ANDROID_TARGET} ({status})");
+    }
+    eprintln!(
+        "xtask: {} crates check for {ANDROID_TARGET}",
+        APK_CRATES.len()
+    );
+    Ok(())
 }
 
 fn schemas() -> Result<()> {
