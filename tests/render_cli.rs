@@ -1,6 +1,7 @@
 //! `orcestra render` end to end on Mesa's software Vulkan (lavapipe): the scene, a plan's
 //! preview, a rejected plan's highlighted waypoints, an episode's replay; typed exit codes on
-//! bad input. The checks look at the pictures: what is drawn lands where it projects.
+//! bad input. The checks look at the pictures: what is drawn lands where it projects. Also
+//! `orcestra desktop` refusing unusable input before it opens a window.
 
 use std::path::{Path, PathBuf};
 
@@ -209,5 +210,34 @@ fn bad_render_input_is_refused_with_exit_code_2() {
         );
     }
     assert!(!Path::new(png).exists(), "nothing written on bad input");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_desktop_input_is_refused_before_a_window_opens() {
+    let dir = temp_dir("desktop-bad");
+    let script = dir.join("script.json");
+    std::fs::write(&script, r#"{"schema_version": 1, "steps": ["explode"]}"#).unwrap();
+    for (args, says) in [
+        (
+            vec!["desktop", "--script", script.to_str().unwrap()],
+            "script.json:1:",
+        ),
+        (vec!["desktop", "--gateway", "ftp://nowhere"], "gateway"),
+        (
+            vec!["desktop", "--scene", "/nonexistent/scene.json"],
+            "scene",
+        ),
+    ] {
+        // No DISPLAY: these must fail on their input, not on the missing window.
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_orcestra"))
+            .args(&args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", log(&out));
+        assert!(log(&out).contains(says), "{args:?}: {}", log(&out));
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

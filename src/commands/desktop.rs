@@ -38,7 +38,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     };
     run_desktop(options).map(|()| Outcome::Ok).map_err(|e| {
         let code = match e {
-            DesktopError::Scene(_) | DesktopError::Script { .. } => 2,
+            DesktopError::Scene(_) | DesktopError::Script { .. } | DesktopError::Gateway(_) => 2,
             _ => 1,
         };
         Failure {
