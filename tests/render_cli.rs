@@ -183,6 +183,37 @@ fn a_valid_plan_and_an_episode_replay_draw_their_previews() {
     assert_eq!(report["valid"], true, "{report}");
     assert!(report["drawn"].as_str().unwrap().contains("episode"));
     assert!(RgbaImage::load_png(&png).unwrap().distinct_colours() > 30);
+    // Moved along the table and turned, the replay is drawn relative to the new base pose.
+    let out = orcestra(&[
+        "render",
+        "--episode",
+        episode.to_str().unwrap(),
+        "--at",
+        "0.1,0.15,0.4",
+        "--out",
+        png.to_str().unwrap(),
+        "--size",
+        "320x200",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", log(&out));
+    let moved: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(moved["valid"], true, "{moved}");
+    let out = orcestra(&[
+        "render",
+        "--episode",
+        episode.to_str().unwrap(),
+        "--at",
+        "0,0",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "--at needs x,y,yaw: {}",
+        log(&out)
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

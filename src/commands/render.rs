@@ -25,6 +25,10 @@ pub struct Args {
     /// Replay the episode on this robot id instead of the episode's.
     #[arg(long, requires = "episode")]
     pub robot: Option<String>,
+    /// Move the episode's robot to `x,y,yaw` first (m, rad; it stands on the surface there),
+    /// as `orcestra replay --at` does: the picture shows the replay relative to that pose.
+    #[arg(long, requires = "episode", allow_hyphen_values = true)]
+    pub at: Option<String>,
     /// Draw this metric plan (the metric_plan schema) validated against the scene: its
     /// preview, or its waypoints with the reasons when rejected.
     #[arg(long)]
@@ -139,7 +143,18 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     let scene = load_scene(Some(&scene_path))?;
     let drawn = if let Some(path) = &args.episode {
         let episode: Episode = orcestra_plan::io::load(path).input()?;
-        let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).input()?;
+        let mut scene = scene.clone();
+        if let Some(text) = &args.at {
+            let [x, y, yaw] =
+                args::fixed::<3>(text, "at").map_err(|e| bad_input(format!("{e:#}")))?;
+            let robot_id = args.robot.as_deref().unwrap_or(&episode.robot_id);
+            let (z, _) = scene.support_at(x, y);
+            let robot = scene
+                .robot_mut(robot_id)
+                .ok_or_else(|| bad_input(format!("robot `{robot_id}` is not in the scene")))?;
+            robot.world_from_base = orcestra_plan::planar_pose(x, y, z, yaw);
+        }
+        let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).input()?;
         let proposal = pipeline
             .propose_episode(&episode, args.robot.as_deref())
             .input()?;
