@@ -225,6 +225,7 @@ fn bad_render_input_is_refused_with_exit_code_2() {
     for args in [
         vec!["render", "--out", png, "--size", "0x10"],
         vec!["render", "--out", png, "--size", "wide"],
+        vec!["render", "--out", png, "--size", "16000x16000"],
         vec!["render", "--out", png, "--camera", "1,2,3"],
         vec!["render", "--out", png, "--camera", "1,1,1,1,1,1"],
         vec!["render", "--out", png, "--camera", "NaN,0,1,0,0,0"],

@@ -15,8 +15,12 @@ pub enum RenderError {
     /// The adapter refused to create a device.
     #[error("the GPU adapter refused a device: {0}")]
     Device(String),
-    /// The requested image size is zero or beyond the device's texture limit.
-    #[error("invalid image size {width}x{height} (each side must be 1..={max})")]
+    /// The requested image size is zero, beyond the device's texture limit, or more pixels
+    /// than an offscreen picture may have ([`crate::offscreen::MAX_OFFSCREEN_PIXELS`]).
+    #[error(
+        "invalid image size {width}x{height} (each side 1..={max}, at most {} pixels)",
+        crate::offscreen::MAX_OFFSCREEN_PIXELS
+    )]
     InvalidSize {
         /// Requested width.
         width: u32,

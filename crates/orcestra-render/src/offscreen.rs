@@ -16,6 +16,10 @@ pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unor
 /// MSAA samples offscreen.
 pub const OFFSCREEN_SAMPLES: u32 = 4;
 
+/// Most pixels of one offscreen picture (8K UHD, 7680 × 4320): with 4× MSAA colour and
+/// depth and the readback that is about 1.2 GB, which software Vulkan still manages.
+pub const MAX_OFFSCREEN_PIXELS: u64 = 7680 * 4320;
+
 /// One picture to render and write.
 #[derive(Debug, Clone)]
 pub struct OffscreenRequest {
@@ -120,7 +124,12 @@ impl OffscreenRenderer {
 
     fn check_size(&self, size: (u32, u32)) -> Result<(), RenderError> {
         let max = self.gpu.max_texture_side();
-        if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
+        if size.0 == 0
+            || size.1 == 0
+            || size.0 > max
+            || size.1 > max
+            || u64::from(size.0) * u64::from(size.1) > MAX_OFFSCREEN_PIXELS
+        {
             return Err(RenderError::InvalidSize {
                 width: size.0,
                 height: size.1,
