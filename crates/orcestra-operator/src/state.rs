@@ -397,7 +397,8 @@ impl AppState {
         self.tool = Tool::Navigate;
     }
 
-    /// Sets one joint of a robot in the scene snapshot (joint jog; the twin is rebuilt).
+    /// Sets one joint of a robot in the scene snapshot (joint jog, within the limits, refused
+    /// where the robot would hit the scene or itself; the twin is rebuilt).
     pub fn set_joint(&mut self, id: &str, index: usize, value: f64) -> Result<(), String> {
         self.ensure_idle()?;
         let model = self
@@ -415,12 +416,26 @@ impl AppState {
             return Err("joint value is not finite".into());
         }
         let value = value.clamp(limit.lower, limit.upper);
-        let default = visual.default_joints.clone();
-        if let Some(r) = self.scene.robot_mut(id) {
-            if r.joint_positions.len() != default.len() {
-                r.joint_positions = default;
+        let mut q = match self.scene.robot(id) {
+            Some(r) if r.joint_positions.len() == visual.default_joints.len() => {
+                r.joint_positions.clone()
             }
-            r.joint_positions[index] = value;
+            _ => visual.default_joints.clone(),
+        };
+        q[index] = value;
+        // The jog is refused where the robot would hit the scene or itself: a slider dragged
+        // into a table stops at the last free value.
+        if let Some(pipeline) = &self.pipeline
+            && let Some(reason) = pipeline
+                .configuration_collision(id, &q)
+                .map_err(|e| e.to_string())?
+        {
+            let text = format!("joint jog refused: {reason}");
+            self.say(Level::Warn, text.clone());
+            return Err(text);
+        }
+        if let Some(r) = self.scene.robot_mut(id) {
+            r.joint_positions = q;
         }
         self.scene_changed();
         Ok(())

@@ -204,6 +204,31 @@ fn a_gateway_answer_for_the_sent_view_grounds_in_that_view_and_boxes_its_groundi
 }
 
 #[test]
+fn a_joint_jog_into_the_table_is_refused_and_a_free_one_moves_the_arm() {
+    let mut s = state();
+    // UR3 on table_a: a small shoulder pan is free.
+    s.set_joint("ur3", 0, 0.3).unwrap();
+    assert!((s.scene.robot("ur3").unwrap().joint_positions[0] - 0.3).abs() < 1e-12);
+    // Shoulder lift and elbow folded down drive the forearm through the table top.
+    s.set_joint("ur3", 2, 0.0).unwrap();
+    let before = s.scene.robot("ur3").unwrap().joint_positions.clone();
+    let err = s.set_joint("ur3", 1, 1.4).unwrap_err();
+    assert!(err.contains("would hit"), "{err}");
+    assert_eq!(
+        s.scene.robot("ur3").unwrap().joint_positions,
+        before,
+        "a refused jog leaves the arm where it was"
+    );
+    assert!(s.set_joint("ur3", 1, f64::NAN).is_err());
+    // Robots that stand on the floor can still jog: standing is not a collision.
+    s.set_joint("g1", 0, 0.05)
+        .unwrap_or_else(|e| panic!("G1 jog: {e}"));
+    s.set_joint("scout", 0, 0.5)
+        .unwrap_or_else(|e| panic!("Scout wheel jog: {e}"));
+    assert!(s.set_joint("ur3", 17, 0.0).is_err());
+}
+
+#[test]
 fn tcp_jog_moves_the_tool() {
     let mut s = state();
     s.select("ur3").unwrap();

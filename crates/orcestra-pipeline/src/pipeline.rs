@@ -202,6 +202,21 @@ impl Pipeline {
         }
     }
 
+    /// Whether the scene's robot `robot_id` would collide in configuration `q` (a joint jog,
+    /// checked before the twin is moved): the first collision as a reason, `None` when free.
+    pub fn configuration_collision(
+        &self,
+        robot_id: &str,
+        q: &[f64],
+    ) -> Result<Option<orcestra_plan::RejectionReason>, PipelineError> {
+        let robot = self
+            .model
+            .scene()
+            .robot(robot_id)
+            .ok_or_else(|| PipelineError::NotInScene(robot_id.to_owned()))?;
+        crate::feasible::configuration_collision(&self.model, robot, q)
+    }
+
     /// Proposes the replay of a saved episode on the scene's robot with the episode's id (or
     /// `robot_id`), relative to where that robot stands now ([`crate::plan_from_episode`]).
     pub fn propose_episode(

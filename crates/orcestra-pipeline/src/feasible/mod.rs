@@ -15,7 +15,7 @@ pub mod base;
 pub mod humanoid;
 mod sweep;
 
-use orcestra_plan::{MetricPlan, PlanMotion, RejectionReason};
+use orcestra_plan::{MetricPlan, PlacedRobot, PlanMotion, RejectionReason};
 
 use crate::preview::Preview;
 use crate::scene_model::SceneModel;
@@ -56,4 +56,36 @@ pub fn check(model: &SceneModel, plan: &MetricPlan) -> Feasibility {
         Ok(preview) => Feasibility::Feasible(Box::new(preview)),
         Err(reasons) => Feasibility::Infeasible(reasons),
     }
+}
+
+/// Whether the robot would collide — with the scene or with its own non-adjacent links —
+/// standing in configuration `q` (a joint jog): the first collision as a reason, `None` when
+/// it is free. Own-link pairs that already overlap in the robot's current configuration are
+/// modelling slack and left out, as in the plan sweeps.
+pub fn configuration_collision(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    q: &[f64],
+) -> Result<Option<RejectionReason>, crate::PipelineError> {
+    let description = model
+        .description(&robot.id)
+        .ok_or_else(|| crate::PipelineError::NoDescription(robot.id.clone()))?;
+    description
+        .check_joint_vector(q)
+        .map_err(|e| crate::PipelineError::InvalidOption(e.to_string()))?;
+    let root = description.links[description.root_link].name.clone();
+    let world_from_links = model.world_link_poses(robot, &root, q)?;
+    let moving = sweep::links_below_first_movable(description);
+    let spec = sweep::SweepSpec {
+        self_pairs: sweep::self_collision_pairs(description, &model.current_joints(robot), &moving),
+        moving_links: moving,
+    };
+    Ok(sweep::check_configuration(
+        model,
+        robot,
+        description,
+        &world_from_links,
+        &spec,
+        0,
+    ))
 }
