@@ -40,9 +40,10 @@ pub struct Args {
     /// The PNG to write (atomically).
     #[arg(long)]
     pub out: PathBuf,
-    /// Image size `WxH`, pixels.
-    #[arg(long, default_value = "1280x800")]
-    pub size: String,
+    /// Image size `WxH`, pixels (default: the scene camera's image size when the picture is
+    /// taken from that camera, else 1280x800).
+    #[arg(long)]
+    pub size: Option<String>,
     /// Print what was drawn as JSON.
     #[arg(long)]
     pub json: bool,
@@ -137,10 +138,15 @@ fn drawn_from(validation: &Validation, scene: &Scene, what: String) -> Drawn {
 
 /// Runs `orcestra render`.
 pub fn run(args: &Args) -> Result<Outcome, Failure> {
-    let size = parse_size(&args.size)?;
     let camera = args.camera.as_deref().map(parse_camera).transpose()?;
     let scene_path = args.scene.clone().unwrap_or_else(default_scene_path);
     let scene = load_scene(Some(&scene_path))?;
+    let size = match (&args.size, &camera, &scene.camera) {
+        (Some(text), _, _) => parse_size(text)?,
+        // The scene's own camera: its picture at its own size.
+        (None, None, Some(c)) => (c.image_size.width, c.image_size.height),
+        (None, _, _) => (1280, 800),
+    };
     let drawn = if let Some(path) = &args.episode {
         let episode: Episode = orcestra_plan::io::load(path).input()?;
         let mut scene = scene.clone();
@@ -172,8 +178,10 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
         let validation = pipeline.validate(proposal);
         drawn_from(&validation, pipeline.scene(), what)
     } else {
+        // Drawn as the pipeline models it: bases and humanoids on their wheels and feet.
+        let pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).input()?;
         Drawn {
-            scene: scene.clone(),
+            scene: pipeline.scene().clone(),
             overlays: Overlays::default(),
             what: "scene".into(),
             valid: None,

@@ -62,11 +62,16 @@ impl Gfx {
         let size = window.inner_size();
         let caps = surface.get_capabilities(&adapter);
         // egui wants a non-sRGB target; the orcestra renderer encodes sRGB itself there.
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
+        // Screenshots read 8-bit RGBA/BGRA back: take one of those (10-bit or float surfaces
+        // only when nothing else is offered).
+        let eight_bit = [
+            wgpu::TextureFormat::Bgra8Unorm,
+            wgpu::TextureFormat::Rgba8Unorm,
+        ];
+        let format = eight_bit
+            .into_iter()
+            .find(|f| caps.formats.contains(f))
+            .or_else(|| caps.formats.iter().copied().find(|f| !f.is_srgb()))
             .or_else(|| caps.formats.first().copied())
             .ok_or_else(|| DesktopError::Gpu("the surface supports no format".into()))?;
         let config = wgpu::SurfaceConfiguration {
@@ -267,6 +272,16 @@ impl Gfx {
             &wgpu::TextureView,
         ) -> Result<(), DesktopError>,
     ) -> Result<RgbaImage, DesktopError> {
+        use wgpu::TextureFormat as F;
+        if !matches!(
+            self.config.format,
+            F::Bgra8Unorm | F::Bgra8UnormSrgb | F::Rgba8Unorm | F::Rgba8UnormSrgb
+        ) {
+            return Err(DesktopError::Gpu(format!(
+                "screenshots need an 8-bit surface format, the window has {:?}",
+                self.config.format
+            )));
+        }
         let texture = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("screenshot"),
             size: wgpu::Extent3d {

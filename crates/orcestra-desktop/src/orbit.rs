@@ -30,6 +30,9 @@ impl Default for OrbitCamera {
     }
 }
 
+/// Largest pitch above or below the horizon, rad (looking straight down leaves no "up").
+pub const MAX_PITCH: f64 = 1.45;
+
 impl OrbitCamera {
     /// A camera looking from `eye` at `target`.
     pub fn looking(eye: Point3<f64>, target: Point3<f64>) -> Self {
@@ -38,7 +41,11 @@ impl OrbitCamera {
         OrbitCamera {
             target,
             yaw: d.y.atan2(d.x),
-            pitch: (d.z / distance).clamp(-1.0, 1.0).asin(),
+            // Kept off the poles, as orbiting keeps it: straight down has no "up".
+            pitch: (d.z / distance)
+                .clamp(-1.0, 1.0)
+                .asin()
+                .clamp(-MAX_PITCH, MAX_PITCH),
             distance,
             ..OrbitCamera::default()
         }
@@ -62,7 +69,7 @@ impl OrbitCamera {
     /// Orbits by a mouse drag of `(dx, dy)` pixels.
     pub fn orbit(&mut self, dx: f64, dy: f64) {
         self.yaw -= dx * 0.008;
-        self.pitch = (self.pitch + dy * 0.008).clamp(-1.45, 1.45);
+        self.pitch = (self.pitch + dy * 0.008).clamp(-MAX_PITCH, MAX_PITCH);
     }
 
     /// Pans the target by a drag of `(dx, dy)` pixels in a viewport `height` pixels high.

@@ -245,7 +245,20 @@ impl App {
             textures: out.textures_delta,
             pixels_per_point: out.pixels_per_point,
         };
-        let (Ok(view), Some(gfx)) = (camera.frame(size), self.gfx.as_mut()) else {
+        let view = match camera.frame(size) {
+            Ok(v) => v,
+            Err(e) => {
+                // Never skip a frame (egui's texture uploads would be lost with it): back to
+                // the default view, and say why.
+                self.state.say(Level::Warn, format!("camera reset: {e}"));
+                self.camera = OrbitCamera::default();
+                match self.camera.view().frame(size) {
+                    Ok(v) => v,
+                    Err(e) => return self.fail(event_loop, DesktopError::Gpu(e.to_string())),
+                }
+            }
+        };
+        let Some(gfx) = self.gfx.as_mut() else {
             egui.textures.clear();
             return;
         };

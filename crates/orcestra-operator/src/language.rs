@@ -149,6 +149,7 @@ impl AppState {
             self.selected = Some(robot_id);
         }
         self.waypoints = self.taught_points_of(proposal.plan());
+        self.waypoints_executed = false;
         self.say(
             Level::Info,
             format!(

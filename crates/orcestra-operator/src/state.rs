@@ -148,7 +148,9 @@ pub struct AppState {
     pub last_episode: Option<Episode>,
     /// A loaded episode (to replay).
     pub loaded_episode: Option<Episode>,
-    pub(crate) execution_start: Option<PlacedRobot>,
+    /// The episode the running plan records, kept as [`Self::last_episode`] once the twin
+    /// has executed it to the end.
+    pub(crate) pending_episode: Option<Episode>,
     /// Number of executions finished.
     pub executions_done: usize,
     /// Play executions as fast as the twin runs (scripts) instead of in real time.
@@ -193,7 +195,7 @@ impl AppState {
             animation: HashMap::new(),
             last_episode: None,
             loaded_episode: None,
-            execution_start: None,
+            pending_episode: None,
             executions_done: 0,
             fast_playback: false,
             waypoints_executed: false,
@@ -251,6 +253,13 @@ impl AppState {
     pub(crate) fn rebuild_pipeline(&mut self) -> Result<(), String> {
         let p = Pipeline::new(self.scene.clone(), PipelineOptions::default())
             .map_err(|e| format!("pipeline: {e}"))?;
+        // Bases and humanoids stand on their wheels and feet as the pipeline and the twin
+        // model them: what is drawn, previewed and executed is the same pose.
+        for (mine, modelled) in self.scene.robots.iter_mut().zip(&p.scene().robots) {
+            if mine.id == modelled.id {
+                mine.world_from_base = modelled.world_from_base;
+            }
+        }
         self.pipeline = Some(p);
         Ok(())
     }
@@ -278,6 +287,7 @@ impl AppState {
 
     /// Selects a robot (clears taught waypoints of another robot).
     pub fn select(&mut self, id: &str) -> Result<(), String> {
+        self.ensure_idle()?;
         if self.scene.robot(id).is_none() {
             return Err(format!("no robot `{id}` in the scene"));
         }
@@ -292,6 +302,10 @@ impl AppState {
 
     /// Starts placing a new robot of `model` (the ghost follows the mouse).
     pub fn begin_placement(&mut self, model: RobotModel) {
+        if self.executing() {
+            self.say(Level::Warn, "wait for the execution to finish");
+            return;
+        }
         self.placement = Some(Placement {
             model,
             moving: None,
@@ -305,6 +319,7 @@ impl AppState {
 
     /// Starts moving an existing robot (reposition before a replay).
     pub fn begin_move(&mut self, id: &str) -> Result<(), String> {
+        self.ensure_idle()?;
         let r = self
             .scene
             .robot(id)
@@ -330,8 +345,20 @@ impl AppState {
             return;
         };
         let ignore = p.moving.clone();
+        let model = p.model.clone();
         let (z, surface) = self.scene.support_at(x, y);
         let surface = surface.map(str::to_owned);
+        // A base or humanoid stands on its wheels or feet, not on its base frame.
+        let lift = self.models.get(&model).map_or(0.0, |visual| {
+            let ghost = PlacedRobot {
+                id: String::new(),
+                model: model.clone(),
+                world_from_base: orcestra_plan::planar_pose(x, y, z, yaw),
+                joint_positions: Vec::new(),
+            };
+            orcestra_pipeline::scene_model::support_lift(&self.scene, &visual.description, &ghost)
+        });
+        let z = z + lift;
         let problem = placement_problem(&self.scene, x, y, ignore.as_deref());
         if let Some(p) = self.placement.as_mut() {
             p.position = [x, y, z];
@@ -343,6 +370,7 @@ impl AppState {
 
     /// Places the ghost: a new robot joins the scene (or the moved one stands there).
     pub fn confirm_placement(&mut self) -> Result<String, String> {
+        self.ensure_idle()?;
         let p = self.placement.clone().ok_or("nothing is being placed")?;
         if let Some(problem) = &p.problem {
             return Err(format!("cannot place here: {problem}"));

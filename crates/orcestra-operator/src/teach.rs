@@ -186,6 +186,13 @@ impl AppState {
         let Some(pipeline) = self.pipeline.as_mut() else {
             return;
         };
+        // A plan still on screen is superseded: cancelled in the session log, not dropped.
+        match std::mem::take(&mut self.stage) {
+            PlanStage::Validated(v) => pipeline.cancel(*v),
+            PlanStage::Rejected(r) => pipeline.cancel(*r),
+            PlanStage::Executing => self.stage = PlanStage::Executing,
+            PlanStage::None => {}
+        }
         let validation = pipeline.validate(proposal);
         self.reasons = validation
             .report()
@@ -257,13 +264,18 @@ impl AppState {
             return Err("the session is busy".into());
         };
         let robot_id = v.plan().robot_id.clone();
-        self.execution_start = self.scene.robot(&robot_id).cloned();
-        self.last_episode = pipeline.episode_of(&format!("desktop-{robot_id}"), v.plan());
+        self.pending_episode = pipeline.episode_of(&format!("desktop-{robot_id}"), v.plan());
         let confirmed = pipeline.confirm(*v);
         let mut job = ExecutionJob::spawn(pipeline, twin, confirmed);
         job.fast = self.fast_playback;
         if !job.is_running() {
+            // The session and the twin went with the thread that never started: rebuild them
+            // from the scene so that the operator can go on.
+            self.pending_episode = None;
             self.say(Level::Error, "the execution thread could not start");
+            if let Err(e) = self.rebuild_pipeline().and_then(|_| self.rebuild_twin()) {
+                self.say(Level::Error, e);
+            }
             return Err("the execution thread could not start".into());
         }
         self.job = Some(job);
@@ -293,6 +305,7 @@ impl AppState {
         let (snapshot, finished) = job.poll();
         if finished.is_none() && job.died() {
             self.job = None;
+            self.pending_episode = None;
             self.stage = PlanStage::None;
             self.animation.clear();
             self.say(
@@ -345,8 +358,11 @@ impl AppState {
         self.twin = Some(twin);
         self.pipeline = Some(pipeline);
         self.executions_done += 1;
+        let recorded = self.pending_episode.take();
         match result {
             Ok(Execution::Done(report)) => {
+                // Only a plan the twin executed to the end becomes the episode to save.
+                self.last_episode = recorded;
                 self.say(Level::Info, format!("execution done: {:?}", report.outcome));
             }
             Ok(Execution::Aborted(report)) => {
@@ -364,10 +380,13 @@ impl AppState {
     }
 
     /// TCP jog of the selected arm: move the tool by `delta` (world, m) and rotate it by
-    /// `rotation` (world roll/pitch/yaw, rad), planned, validated and executed through the
-    /// pipeline.
+    /// `rotation` (world roll/pitch/yaw, rad), planned and validated through the pipeline
+    /// and, when valid, executed at once — the press of a jog button is the operator's
+    /// explicit command, as on a teach pendant. A plan on screen is cancelled first; a
+    /// refused jog leaves nothing behind but its reason; a jog is not recorded as an episode.
     pub fn jog_tcp(&mut self, delta: [f64; 3], rotation: [f64; 3]) -> Result<(), String> {
         let robot = self.idle_selected_robot()?;
+        self.cancel();
         if robot.model.embodiment() != Embodiment::Manipulator {
             return Err("TCP jog is for arms".into());
         }
@@ -387,8 +406,16 @@ impl AppState {
         let proposal = pipeline.propose(plan);
         self.validate(proposal);
         match self.stage {
-            PlanStage::Validated(_) => self.confirm(),
-            _ => Err(format!("jog refused: {}", self.reasons.join("; "))),
+            PlanStage::Validated(_) => {
+                self.confirm()?;
+                self.pending_episode = None;
+                Ok(())
+            }
+            _ => {
+                let reasons = self.reasons.join("; ");
+                self.cancel();
+                Err(format!("jog refused: {reasons}"))
+            }
         }
     }
 
@@ -442,6 +469,7 @@ impl AppState {
             .map_err(|e| e.to_string())?;
         self.selected = Some(robot.id.clone());
         self.waypoints = self.taught_points_of(proposal.plan());
+        self.waypoints_executed = false;
         self.validate(proposal);
         Ok(())
     }

@@ -32,6 +32,30 @@ fn run_to_end(s: &mut AppState) {
 }
 
 #[test]
+fn bases_and_humanoids_stand_on_their_wheels_and_feet_as_the_twin_places_them() {
+    let mut s = state();
+    // The scene places the Scout by its footprint (z = 0): the state shows it on its wheels.
+    let scout = s
+        .scene
+        .robot("scout")
+        .unwrap()
+        .world_from_base
+        .translation
+        .z;
+    assert!(scout > 0.1, "Scout base {scout} m above the floor");
+    // A G1 ghost on the floor stands on its feet, pelvis about 0.79 m up; a UR3 ghost on a
+    // table stands on its base.
+    s.begin_placement(RobotModel::G1);
+    s.update_placement(-1.0, -1.0, 0.0);
+    let z = s.placement.as_ref().unwrap().position[2];
+    assert!((0.6..1.0).contains(&z), "G1 pelvis at {z} m");
+    s.begin_placement(RobotModel::Ur3);
+    s.update_placement(0.45, -0.25, 0.0);
+    let z = s.placement.as_ref().unwrap().position[2];
+    assert!((z - 0.75).abs() < 1e-9, "UR3 base on the table top: {z}");
+}
+
+#[test]
 fn placement_is_refused_on_another_robot_and_lands_on_tables() {
     let mut s = state();
     s.begin_placement(RobotModel::Ur3);
@@ -82,8 +106,18 @@ fn taught_plan_refuses_unreachable_waypoints_then_executes() {
             .any(|w| matches!(w.state, orcestra_render::WaypointState::Rejected { .. }))
     );
     s.confirm().unwrap();
+    // While the twin executes, the scene is not edited under it and nothing is recorded yet.
+    assert!(s.executing());
+    assert!(s.begin_move("kr600").is_err());
+    assert!(s.select("scout").is_err());
+    assert!(s.confirm_placement().is_err());
+    assert!(
+        s.last_episode.is_none(),
+        "recorded only once executed to the end"
+    );
     run_to_end(&mut s);
     assert_eq!(s.executions_done, 1);
+    assert!(s.last_episode.is_some());
     let after = s.tool_pose("ur3").unwrap().translation.vector;
     let target = Point3::new(tool.x - 0.05, tool.y + 0.08, tool.z - 0.1);
     assert!(

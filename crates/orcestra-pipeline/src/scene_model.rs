@@ -37,16 +37,9 @@ impl SceneModel {
             .robots
             .iter()
             .map(|robot| {
-                if robot.model.embodiment() == orcestra_plan::Embodiment::Manipulator {
-                    return 0.0;
-                }
-                let Some(description) = descriptions.get(&robot.id) else {
-                    return 0.0;
-                };
-                let t = robot.world_from_base.translation.vector;
-                let (support, _) = scene.support_at(t.x, t.y);
-                lowest_collision_z(description, robot, &home_or_current(description, robot))
-                    .map_or(0.0, |lowest| (support - lowest).max(0.0))
+                descriptions
+                    .get(&robot.id)
+                    .map_or(0.0, |d| support_lift(&scene, d, robot))
             })
             .collect();
         for (robot, lift) in scene.robots.iter_mut().zip(lifts) {
@@ -111,6 +104,20 @@ impl SceneModel {
 }
 
 /// The joints a robot is modelled at: the scene's, else home, else mid-range.
+/// How far a mobile base or humanoid placed by its footprint (`world_from_base` at the
+/// support height) must rise so that its lowest collision point rests on the support under
+/// it, as the physics twin places it: 0 for arms (their base stands on the surface) and for
+/// one that already stands.
+pub fn support_lift(scene: &Scene, description: &RobotDescription, robot: &PlacedRobot) -> f64 {
+    if robot.model.embodiment() == orcestra_plan::Embodiment::Manipulator {
+        return 0.0;
+    }
+    let t = robot.world_from_base.translation.vector;
+    let (support, _) = scene.support_at(t.x, t.y);
+    lowest_collision_z(description, robot, &home_or_current(description, robot))
+        .map_or(0.0, |lowest| (support - lowest).max(0.0))
+}
+
 fn home_or_current(description: &RobotDescription, robot: &PlacedRobot) -> Vec<f64> {
     if robot.joint_positions.len() == description.dof() {
         return robot.joint_positions.clone();

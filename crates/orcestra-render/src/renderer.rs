@@ -238,10 +238,19 @@ impl Renderer {
         let eye = view.eye_world();
         self.write_globals(view, eye);
         let bg = draw.background;
+        // The clear colour is written as is: on a non-sRGB target it must be encoded like
+        // everything the shaders write, or the background comes out darker than offscreen.
+        let encode = |c: f32| {
+            if self.format.is_srgb() {
+                c
+            } else {
+                crate::draw::linear_to_srgb(c)
+            }
+        };
         self.clear = wgpu::Color {
-            r: f64::from(bg[0]),
-            g: f64::from(bg[1]),
-            b: f64::from(bg[2]),
+            r: f64::from(encode(bg[0])),
+            g: f64::from(encode(bg[1])),
+            b: f64::from(encode(bg[2])),
             a: f64::from(bg[3]),
         };
 

@@ -152,7 +152,11 @@ impl SceneDrawer {
         if spacing > 0.0 && spacing.is_finite() {
             let grid = srgb(GRID_SRGB, 1.0);
             let z = floor.height + 0.0012;
-            let lines = |half: f64| (half / spacing).floor() as i64;
+            // At most this many lines each side of the centre: a huge floor widens the
+            // spacing instead of asking for millions of lines.
+            const MAX_LINES_PER_SIDE: f64 = 200.0;
+            let spacing = spacing.max(hx.max(hy) / MAX_LINES_PER_SIDE);
+            let lines = |half: f64| (half / spacing).floor().min(MAX_LINES_PER_SIDE) as i64;
             for i in -lines(hx)..=lines(hx) {
                 let x = i as f64 * spacing;
                 let w = if i % 2 == 0 { 0.008 } else { 0.004 };
@@ -259,6 +263,20 @@ impl SceneDrawer {
             },
             other => other,
         })?;
+        // A joint vector that does not fit the model (a hand-edited scene) draws the robot in
+        // its default configuration with a warning rather than failing the whole picture.
+        let joints = if joints.is_empty()
+            || (joints.len() == visual.default_joints.len() && joints.iter().all(|v| v.is_finite()))
+        {
+            joints
+        } else {
+            b.warn(format!(
+                "robot `{id}`: {} joint values for a model with {}; drawn in its default configuration",
+                joints.len(),
+                visual.default_joints.len()
+            ));
+            &[]
+        };
         let poses = visual
             .world_link_poses(world_from_base, joints)
             .map_err(|source| RenderError::Joints {

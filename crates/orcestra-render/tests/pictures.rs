@@ -359,13 +359,28 @@ fn bad_requests_are_errors_not_panics() {
         r.render(&list, &broken, (10, 10)),
         Err(RenderError::InvalidCamera(_))
     ));
-    // A joint vector of the wrong length is a typed error.
+    // A joint vector of the wrong length (a hand-edited scene) draws that robot in its
+    // default configuration with a warning instead of failing the picture.
     let mut bad = scene.clone();
     bad.robots[0].joint_positions = vec![0.0; 2];
-    let e = SceneDrawer::new(None)
+    let list = SceneDrawer::new(None)
         .draw_list(&bad, &HashMap::new(), &Overlays::default())
-        .unwrap_err();
-    assert!(matches!(e, RenderError::Joints { .. }), "{e}");
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        list.warnings
+            .iter()
+            .any(|w| w.contains(&bad.robots[0].id) && w.contains("default configuration")),
+        "{:?}",
+        list.warnings
+    );
+    assert!(!list.items.is_empty());
+    // A huge floor widens the grid instead of asking for millions of lines.
+    let mut huge = scene.clone();
+    huge.floor.half_extents = [1e7, 1e7];
+    let list = SceneDrawer::new(None)
+        .draw_list(&huge, &HashMap::new(), &Overlays::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(list.items.len() < 2_000, "{} items", list.items.len());
 }
 
 #[test]
