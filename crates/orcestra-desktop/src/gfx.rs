@@ -191,6 +191,18 @@ impl Gfx {
         Ok(())
     }
 
+    /// A frame that is not drawn still uploads and frees egui's textures exactly once (the
+    /// font atlas arrives in one frame's delta only).
+    fn upload_only(&mut self, egui: &mut EguiFrame) {
+        for (id, deltas) in egui.textures.set.drain() {
+            for delta in &deltas {
+                self.egui
+                    .update_texture(&self.device, &self.queue, id, delta);
+            }
+        }
+        self.free(egui);
+    }
+
     fn free(&mut self, egui: &mut EguiFrame) {
         for id in egui.textures.free.drain() {
             self.egui.free_texture(&id);
@@ -209,10 +221,14 @@ impl Gfx {
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&self.device, &self.config);
-                // Textures must still be uploaded and freed once.
-                return self.offscreen(frame, draw, egui).map(|_| ());
+                self.upload_only(egui);
+                return Ok(());
             }
-            _ => return self.offscreen(frame, draw, egui).map(|_| ()),
+            // Occluded, minimised, timed out: nothing to draw into this frame.
+            _ => {
+                self.upload_only(egui);
+                return Ok(());
+            }
         };
         let view = texture
             .texture

@@ -304,12 +304,12 @@ fn right_panel(ui: &mut egui::Ui, state: &mut AppState, scratch: &mut UiScratch)
                     ui.label(format!("{}", accepted + 1));
                     let mut changed = false;
                     for v in &mut p {
-                        changed |= ui
-                            .add_enabled(
-                                editable,
-                                egui::DragValue::new(v).speed(0.005).max_decimals(3),
-                            )
-                            .drag_stopped();
+                        let r = ui.add_enabled(
+                            editable,
+                            egui::DragValue::new(v).speed(0.005).max_decimals(3),
+                        );
+                        // Applied when a drag ends or a typed value is committed.
+                        changed |= r.drag_stopped() || (r.changed() && !r.dragged());
                     }
                     if changed {
                         edit = Some((accepted, p));

@@ -87,6 +87,16 @@ impl App {
         };
         match self.state.tool {
             Tool::Place => {
+                // The ghost goes where the click lands (not where the last hover was).
+                let Some(hit) = support_hit(&self.state.scene, &origin, &dir) else {
+                    self.state.say(
+                        Level::Warn,
+                        "click on the floor or a table to place the robot",
+                    );
+                    return;
+                };
+                let yaw = self.state.placement.as_ref().map_or(0.0, |p| p.yaw);
+                self.state.update_placement(hit.point.x, hit.point.y, yaw);
                 let r = self.state.confirm_placement().map(|_| ());
                 if let Err(e) = r {
                     self.state.say(Level::Warn, e);
