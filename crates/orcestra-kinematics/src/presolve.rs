@@ -35,6 +35,10 @@ use crate::timing::{
 /// Largest joint step of the densified straight line of [`joint_trajectory_to_start`], rad.
 pub const JOINT_MOVE_STEP_RAD: f64 = 0.01;
 
+/// Longest joint travel of one rest-to-rest move, rad (m): ten full turns, more than any
+/// joint of the catalogue travels.
+pub const MAX_JOINT_MOVE: f64 = 20.0 * std::f64::consts::PI;
+
 /// Settings of a pre-solve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PresolveOptions {
@@ -311,6 +315,12 @@ pub fn joint_trajectory_to_start(
         }
     }
     let span = largest_step(q_current, q0).map_or(0.0, |(_, d)| d);
+    if span > MAX_JOINT_MOVE {
+        return Err(TimingError::MoveTooLong {
+            span,
+            max: MAX_JOINT_MOVE,
+        });
+    }
     let steps = if span > 0.0 {
         ((span / JOINT_MOVE_STEP_RAD).ceil() as usize).max(2)
     } else {

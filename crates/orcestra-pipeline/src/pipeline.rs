@@ -144,6 +144,12 @@ impl Pipeline {
                 options.tau
             )));
         }
+        let rate = options.playback_rate;
+        if !(rate > 0.0 && rate <= 1.0) {
+            return Err(PipelineError::InvalidOption(format!(
+                "playback rate {rate} must lie in (0, 1]"
+            )));
+        }
         Ok(Pipeline {
             model: SceneModel::new(scene)?,
             options,

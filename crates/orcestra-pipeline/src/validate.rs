@@ -150,12 +150,37 @@ fn grounded(
 }
 
 /// `finite({w_j})`: every coordinate of every (grounded) waypoint is finite.
+/// `finite`: every waypoint coordinate is a finite number, every orientation a unit
+/// quaternion, the rate ρ in (0, 1] and the waypoint count bounded — the plan's numbers can
+/// be computed with.
 fn finite(plan: &MetricPlan, ungrounded: &[usize]) -> Vec<RejectionReason> {
-    plan.waypoint_coordinates()
+    let count = plan.waypoint_count();
+    if count > MetricPlan::MAX_WAYPOINTS {
+        return vec![RejectionReason::TooManyWaypoints {
+            count,
+            max: MetricPlan::MAX_WAYPOINTS,
+        }];
+    }
+    let mut reasons: Vec<RejectionReason> = plan
+        .waypoint_coordinates()
         .iter()
         .enumerate()
         .filter(|(index, _)| !ungrounded.contains(index))
         .filter(|(_, c)| !c.iter().all(|v| v.is_finite()))
         .map(|(index, _)| RejectionReason::NonFinite { index })
-        .collect()
+        .collect();
+    if let orcestra_plan::PlanMotion::ArmTcpPath { world_tcp_targets } = &plan.motion {
+        for (index, t) in world_tcp_targets.iter().enumerate() {
+            let Some(q) = t.orientation else { continue };
+            let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm.is_finite() && (norm - 1.0).abs() > 1e-3 {
+                reasons.push(RejectionReason::NonUnitOrientation { index, norm });
+            }
+        }
+    }
+    let rate = plan.playback_rate;
+    if !(rate > 0.0 && rate <= 1.0) {
+        reasons.push(RejectionReason::InvalidRate { rate });
+    }
+    reasons
 }

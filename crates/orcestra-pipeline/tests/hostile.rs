@@ -389,3 +389,100 @@ fn every_condition_is_evaluated_not_only_the_first_failure() {
         RejectionReason::ContactRequested
     )));
 }
+
+#[test]
+fn bad_rates_runaway_waypoint_lists_and_non_unit_orientations_are_not_finite_plans() {
+    let mut pipeline = Pipeline::new(default_scene(), PipelineOptions::default()).unwrap();
+    let target = [0.25, 0.35, 1.0];
+    for rate in [5.0, 0.0, -0.5, f64::NAN] {
+        let mut plan = arm_plan("ur3", &[target]);
+        plan.playback_rate = rate;
+        let p = pipeline.propose(plan);
+        let reasons = rejected(&mut pipeline, p);
+        assert!(
+            has(&reasons, |r| matches!(
+                r,
+                RejectionReason::InvalidRate { .. }
+            )),
+            "rate {rate}: {reasons:?}"
+        );
+    }
+    // A Scout route at 5× its limits is refused too (its rate scales the controller).
+    let route = MetricPlan {
+        motion: PlanMotion::BaseRoute {
+            world_route_points: vec![[-2.0, -1.2]],
+        },
+        robot_id: "scout".into(),
+        playback_rate: 5.0,
+        ..arm_plan("scout", &[])
+    };
+    let p = pipeline.propose(route);
+    let reasons = rejected(&mut pipeline, p);
+    assert!(has(&reasons, |r| matches!(
+        r,
+        RejectionReason::InvalidRate { .. }
+    )));
+    let many = arm_plan("ur3", &vec![target; MetricPlan::MAX_WAYPOINTS + 1]);
+    let p = pipeline.propose(many);
+    let reasons = rejected(&mut pipeline, p);
+    assert!(
+        has(&reasons, |r| matches!(
+            r,
+            RejectionReason::TooManyWaypoints { count, .. } if *count == MetricPlan::MAX_WAYPOINTS + 1
+        )),
+        "{reasons:?}"
+    );
+    let mut twisted = arm_plan("ur3", &[target]);
+    if let PlanMotion::ArmTcpPath { world_tcp_targets } = &mut twisted.motion {
+        world_tcp_targets[0].orientation = Some([0.0, 0.0, 0.0, 2.0]);
+    }
+    let p = pipeline.propose(twisted);
+    let reasons = rejected(&mut pipeline, p);
+    assert!(
+        has(&reasons, |r| matches!(
+            r,
+            RejectionReason::NonUnitOrientation { index: 0, .. }
+        )),
+        "{reasons:?}"
+    );
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.to_string().contains("not a unit quaternion"))
+    );
+    assert_nothing_executed(&pipeline);
+    let bad_options = PipelineOptions {
+        playback_rate: 3.0,
+        ..PipelineOptions::default()
+    };
+    assert!(Pipeline::new(default_scene(), bad_options).is_err());
+}
+
+#[test]
+fn a_humanoid_far_past_its_joint_limits_is_refused_not_sampled() {
+    let mut scene = default_scene();
+    let g1 = scene.robot_mut("g1").unwrap();
+    let dof = orcestra_robot_model::catalogue::home_configuration(&g1.model).len();
+    let mut q = orcestra_robot_model::catalogue::home_configuration(&g1.model).to_vec();
+    assert_eq!(q.len(), dof);
+    let last = q.len() - 1;
+    q[last] = 1e12;
+    g1.joint_positions = q;
+    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).unwrap();
+    let plan = MetricPlan {
+        motion: PlanMotion::HumanoidReach {
+            hand: Hand::Left,
+            world_hand_targets: vec![[-1.25, 1.8, 0.85]],
+        },
+        ..arm_plan("g1", &[])
+    };
+    let p = pipeline.propose(plan);
+    let reasons = rejected(&mut pipeline, p);
+    assert!(
+        has(&reasons, |r| matches!(
+            r,
+            RejectionReason::JointLimit { .. }
+        )),
+        "{reasons:?}"
+    );
+}

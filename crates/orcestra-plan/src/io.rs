@@ -136,12 +136,30 @@ fn strip_position(message: &str) -> String {
     }
 }
 
-/// Reads a document from a file.
+/// Largest document file read, bytes: scenes with meshes referenced by path and long
+/// episodes stay far below it; `/dev/zero` or a wrong file does not fill the memory.
+pub const MAX_DOCUMENT_BYTES: u64 = 64 * 1024 * 1024;
+
+/// Reads a document from a file (at most [`MAX_DOCUMENT_BYTES`]).
 pub fn load<T: Document>(path: &Path) -> Result<T, DocumentError> {
-    let text = std::fs::read_to_string(path).map_err(|source| DocumentError::Io {
+    use std::io::Read;
+    let io = |source| DocumentError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_DOCUMENT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_DOCUMENT_BYTES {
+        return Err(io(std::io::Error::other(format!(
+            "larger than {MAX_DOCUMENT_BYTES} bytes: not a {} document",
+            T::KIND
+        ))));
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
     from_json_str(&text, &path.display().to_string())
 }
 
@@ -182,13 +200,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DocumentError> {
     let name = path
         .file_name()
         .ok_or_else(|| io(std::io::Error::other("not a file path")))?;
+    // Unique per process *and* per call: two threads saving the same file never share (and
+    // truncate) one temporary file.
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = dir.join(format!(
-        ".{}.{}.tmp",
+        ".{}.{}.{n}.tmp",
         name.to_string_lossy(),
         std::process::id()
     ));
     let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
         file.write_all(bytes)?;
         file.sync_all()?;
         drop(file);

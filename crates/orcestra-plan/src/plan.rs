@@ -37,6 +37,10 @@ impl MetricPlan {
     /// Current format version.
     pub const SCHEMA_VERSION: u32 = 1;
 
+    /// Most waypoints one plan may have: far more than anyone teaches, few enough that
+    /// validating a VLM's runaway list stays quick.
+    pub const MAX_WAYPOINTS: usize = 1000;
+
     /// The plan kind of the motion.
     pub fn kind(&self) -> PlanKind {
         match self.motion {

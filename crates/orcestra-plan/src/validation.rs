@@ -189,6 +189,26 @@ pub enum RejectionReason {
         /// Distance of the projected CoM outside the support polygon, m.
         margin: f64,
     },
+    /// The playback rate ρ is not in (0, 1] (a faster-than-limits or frozen motion).
+    InvalidRate {
+        /// The rate given (`null` when not a number).
+        rate: f64,
+    },
+    /// More waypoints than one plan may have ([`crate::MetricPlan::MAX_WAYPOINTS`]).
+    TooManyWaypoints {
+        /// Waypoints in the plan.
+        count: usize,
+        /// The most allowed.
+        max: usize,
+    },
+    /// A TCP orientation is not a unit quaternion `[x, y, z, w]` (norm off 1 by more than
+    /// 1e-3, or zero).
+    NonUnitOrientation {
+        /// Waypoint index.
+        index: usize,
+        /// Its norm.
+        norm: f64,
+    },
     /// The plan asks for contact (α = true).
     ContactRequested,
     /// Not evaluated because an earlier condition makes it undecidable (e.g. no robot).
@@ -253,6 +273,7 @@ impl RejectionReason {
             R::MissingGrounding { index, .. }
             | R::UnknownObject { index, .. }
             | R::NonFinite { index }
+            | R::NonUnitOrientation { index, .. }
             | R::Unreachable { index, .. }
             | R::IkFailed { index, .. }
             | R::InsideObstacle { index, .. }
@@ -360,6 +381,20 @@ impl std::fmt::Display for RejectionReason {
                 "reaching waypoint {} would tip the robot: CoM {:.0} mm outside its support",
                 index + 1,
                 margin * 1000.0
+            ),
+            R::InvalidRate { rate } => {
+                write!(f, "playback rate {rate} is not in (0, 1]")
+            }
+            R::TooManyWaypoints { count, max } => {
+                write!(
+                    f,
+                    "{count} waypoints, more than the {max} one plan may have"
+                )
+            }
+            R::NonUnitOrientation { index, norm } => write!(
+                f,
+                "waypoint {} has an orientation of norm {norm:.4}, not a unit quaternion",
+                index + 1
             ),
             R::ContactRequested => write!(f, "the plan asks for contact (α), which is refused"),
             R::Skipped { because } => write!(f, "not checked: {because}"),

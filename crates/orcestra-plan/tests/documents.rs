@@ -209,3 +209,45 @@ fn floats_round_trip_exactly() {
     let back: Episode = from_json_str(&to_json_string(&episode).unwrap(), "<test>").unwrap();
     assert_eq!(back, episode, "saved episodes must reload bit for bit");
 }
+
+#[test]
+fn an_oversized_file_is_refused_without_reading_it_all() {
+    let dir = std::env::temp_dir().join(format!("orcestra-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("huge.json");
+    // Sparse: no disk is written, the reader sees zeros past the limit.
+    let file = std::fs::File::create(&path).unwrap();
+    file.set_len(io::MAX_DOCUMENT_BYTES + 10).unwrap();
+    drop(file);
+    let e = load::<Episode>(&path).unwrap_err();
+    assert!(e.to_string().contains("larger than"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn saves_of_one_file_from_several_threads_never_mix() {
+    let dir = std::env::temp_dir().join(format!("orcestra-race-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("episode.json");
+    std::thread::scope(|scope| {
+        for t in 0..4 {
+            let path = path.clone();
+            scope.spawn(move || {
+                let mut e = sample_episode();
+                e.name = format!("thread {t}");
+                for _ in 0..25 {
+                    save(&path, &e).unwrap();
+                }
+            });
+        }
+    });
+    let e: Episode = load(&path).expect("whole, loadable file");
+    assert!(e.name.starts_with("thread "));
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

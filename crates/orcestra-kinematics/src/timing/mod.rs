@@ -93,6 +93,15 @@ pub enum TimingError {
         /// The limit given.
         value: f64,
     },
+    /// A joint-space move longer than any real joint travels (a joint value of 1e12 in a
+    /// hand-edited scene): refused instead of sampled into millions of points.
+    #[error("a joint would travel {span} rad (m) in one move, more than {max}")]
+    MoveTooLong {
+        /// The largest joint travel asked for.
+        span: f64,
+        /// The most one move may travel.
+        max: f64,
+    },
     /// The names do not match the degrees of freedom.
     #[error("{found} joint names for {expected} joints")]
     WrongNameCount {

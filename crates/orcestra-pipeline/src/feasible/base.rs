@@ -105,6 +105,15 @@ pub fn check(
             continue;
         }
         last = Some([s.x, s.y]);
+        // The predicted path, not only the route points, must stay on the floor: a turning
+        // arc near the edge can swing past it.
+        if !scene.floor.contains_xy(s.x, s.y) {
+            return Err(vec![RejectionReason::RouteBlocked {
+                segment: segment.min(world_points.len() - 1),
+                obstacle: "the floor's edge".into(),
+                at: [s.x, s.y],
+            }]);
+        }
         let moved_robot = PlacedRobot {
             world_from_base: planar_pose(s.x, s.y, robot.world_from_base.translation.z, s.yaw),
             ..robot.clone()

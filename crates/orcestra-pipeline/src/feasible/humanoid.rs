@@ -42,6 +42,9 @@ fn humanoid_ik_options() -> IkOptions {
 /// the outcome does not depend on how busy the machine is.
 pub const HELD_ORIENTATION_RESTARTS: usize = 4;
 
+/// How far past a joint limit the current configuration may be (the twin's tracking), rad.
+pub const START_LIMIT_SLACK: f64 = 0.05;
+
 /// How far above each hand target the reach passes first, m.
 pub const PRE_REACH_RISE_M: f64 = 0.1;
 
@@ -69,6 +72,19 @@ pub fn check(
     description
         .check_joint_vector(&q_full)
         .map_err(|e| fail(e.to_string()))?;
+    // The robot must stand within its limits to start from there (a little past is the
+    // twin's tracking; far past is a broken snapshot).
+    for (&j, &value) in description.movable_joints.iter().zip(&q_full) {
+        let limits = &description.joints[j].limits;
+        if value < limits.lower - START_LIMIT_SLACK || value > limits.upper + START_LIMIT_SLACK {
+            return Err(vec![RejectionReason::JointLimit {
+                joint: description.joints[j].name.clone(),
+                value,
+                lower: limits.lower,
+                upper: limits.upper,
+            }]);
+        }
+    }
     let root = description.links[description.root_link].name.clone();
     let world_poses = model
         .world_link_poses(robot, &root, &q_full)
