@@ -19,6 +19,8 @@ pub const INSIDE_OBSTACLE_DEPTH_M: f64 = 0.01;
 
 /// Spacing of the swept collision checks along the TCP path, m.
 pub const SWEEP_SPACING_M: f64 = 0.01;
+/// Largest joint motion between two sweep checks, rad.
+pub const SWEEP_JOINT_STEP_RAD: f64 = 0.01;
 
 /// The arm of a placed robot: built-in closed form or the URDF's chain.
 pub fn arm_of(model: &SceneModel, robot: &PlacedRobot) -> Result<ArmKinematics, RejectionReason> {
@@ -107,13 +109,19 @@ pub fn check(
         moving_links: moving,
     };
     let mut last_checked_s = f64::NEG_INFINITY;
+    let mut last_checked_q: Option<&[f64]> = None;
     let count = path.trajectory.points.len();
     for (sample, point) in path.trajectory.points.iter().enumerate() {
         let s = path.arc_length.get(sample).copied().unwrap_or(0.0);
-        if s - last_checked_s < SWEEP_SPACING_M && sample + 1 != count {
+        // Checked every centimetre of TCP path, and wherever the joints moved on by a step
+        // (a reorientation in place swings the elbow with little TCP travel).
+        let joints_moved = last_checked_q
+            .is_none_or(|q| sweep::largest_joint_step(q, &point.positions) >= SWEEP_JOINT_STEP_RAD);
+        if s - last_checked_s < SWEEP_SPACING_M && !joints_moved && sample + 1 != count {
             continue;
         }
         last_checked_s = s;
+        last_checked_q = Some(&point.positions);
         let poses = model
             .world_link_poses(robot, chain.base_link(), &point.positions)
             .map_err(|e| {

@@ -230,17 +230,25 @@ pub fn check(
         .link_id(chain.tip_link())
         .map_err(|e| fail(e.to_string()))?;
     let mut world_hand_path = Vec::with_capacity(trajectory.points.len());
+    let mut last_checked: Option<&[f64]> = None;
     for (sample, point) in trajectory.points.iter().enumerate() {
         let poses = model
             .world_link_poses(robot, &root, &point.positions)
             .map_err(|e| fail(e.to_string()))?;
         let h = poses[hand_link].translation.vector;
         world_hand_path.push([h.x, h.y, h.z]);
-        if (sample % 4 == 0 || sample + 1 == trajectory.points.len())
-            && let Some(reason) =
+        // Checked wherever the joints moved on by a step since the last check, and at the end.
+        let due = sample + 1 == trajectory.points.len()
+            || last_checked.is_none_or(|q| {
+                sweep::largest_joint_step(q, &point.positions) >= super::arm::SWEEP_JOINT_STEP_RAD
+            });
+        if due {
+            last_checked = Some(&point.positions);
+            if let Some(reason) =
                 sweep::check_configuration(model, robot, description, &poses, &spec, sample)
-        {
-            return Err(vec![reason]);
+            {
+                return Err(vec![reason]);
+            }
         }
     }
     Ok(Preview::Humanoid {

@@ -101,6 +101,14 @@ fn links_overlap(
     })
 }
 
+/// Largest absolute difference between two joint vectors (rad, or m for prismatic joints).
+pub fn largest_joint_step(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 /// Text for a collider in reasons: `table_a`, `orange cube`, `robot kr600/link_2`.
 pub fn tag_text(tag: &ColliderTag) -> String {
     match tag {
