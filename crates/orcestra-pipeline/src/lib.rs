@@ -47,6 +47,9 @@ pub enum PipelineError {
     /// A placed robot has no description (custom URDF missing).
     #[error("no kinematic description for `{0}`")]
     NoDescription(String),
+    /// Two labelled objects share a label: a reference to it would be ambiguous.
+    #[error("the scene has more than one object labelled `{0}`")]
+    DuplicateLabel(String),
     /// The robot is not in the scene.
     #[error("robot `{0}` is not in the scene")]
     NotInScene(String),

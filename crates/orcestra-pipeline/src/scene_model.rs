@@ -28,6 +28,13 @@ impl SceneModel {
     /// floor, the scene's convention for the Scout) are raised so that their lowest
     /// collision point rests on the support under them, as the physics twin places them.
     pub fn new(mut scene: Scene) -> Result<SceneModel, PipelineError> {
+        // Labels name objects for groundings, plans and the twin: they must be unique.
+        let mut labels = std::collections::BTreeSet::new();
+        for o in &scene.objects {
+            if !labels.insert(o.label.as_str()) {
+                return Err(PipelineError::DuplicateLabel(o.label.clone()));
+            }
+        }
         let mut descriptions = BTreeMap::new();
         for robot in &scene.robots {
             let description = load_description(&robot.model)?;

@@ -486,3 +486,15 @@ fn a_humanoid_far_past_its_joint_limits_is_refused_not_sampled() {
         "{reasons:?}"
     );
 }
+
+#[test]
+fn a_scene_with_two_objects_of_one_label_is_refused() {
+    let mut scene = default_scene();
+    let copy = scene.objects[0].clone();
+    scene.objects.push(copy);
+    let e = Pipeline::new(scene, PipelineOptions::default()).unwrap_err();
+    assert!(
+        e.to_string().contains("more than one object labelled"),
+        "{e}"
+    );
+}
