@@ -122,7 +122,22 @@ fn grounded(
     if response.groundings.is_empty() && !names_objects {
         reasons.push(RejectionReason::NoGroundings);
     }
+    let mut ids = std::collections::BTreeSet::new();
     for g in &response.groundings {
+        if !ids.insert(g.id.as_str()) {
+            reasons.push(RejectionReason::InvalidGrounding {
+                grounding_id: g.id.clone(),
+                detail: "the id is used by more than one grounding".into(),
+            });
+        }
+        // Checked whether or not a camera lifts it: a malformed reference is the model's
+        // mistake, never silently replaced by the label's stored pose.
+        if let Some(detail) = image_ref_problem(g) {
+            reasons.push(RejectionReason::InvalidGrounding {
+                grounding_id: g.id.clone(),
+                detail,
+            });
+        }
         if !(g.confidence.is_finite() && (0.0..=1.0).contains(&g.confidence)) {
             reasons.push(RejectionReason::InvalidGrounding {
                 grounding_id: g.id.clone(),
@@ -147,6 +162,38 @@ fn grounded(
     // metric and need no grounding.
     let _ = plan;
     (reasons, ungrounded)
+}
+
+/// What is wrong with a grounding's image reference: non-finite numbers, a box with no area
+/// or corners out of order, Qwen3-VL coordinates far outside 0–1000, negative pixels.
+fn image_ref_problem(g: &orcestra_plan::Grounding) -> Option<String> {
+    use orcestra_plan::{ImageCoordinates, ImageRef};
+    let values: Vec<f64> = match g.image_ref {
+        ImageRef::Bbox(b) => b.to_vec(),
+        ImageRef::Point(p) => p.to_vec(),
+    };
+    if !values.iter().all(|v| v.is_finite()) {
+        return Some("the image reference holds a NaN or an infinity".into());
+    }
+    // 5 % slack past the 0–1000 range, as grounding clamps it.
+    let (low, high) = match g.coordinates {
+        ImageCoordinates::Normalized1000 => (-50.0, 1050.0),
+        ImageCoordinates::Pixels => (0.0, f64::INFINITY),
+    };
+    if values.iter().any(|v| *v < low || *v > high) {
+        return Some(format!(
+            "the image reference {values:?} lies outside the image ({:?})",
+            g.coordinates
+        ));
+    }
+    if let ImageRef::Bbox([x1, y1, x2, y2]) = g.image_ref
+        && !(x2 > x1 && y2 > y1)
+    {
+        return Some(format!(
+            "the box [{x1}, {y1}, {x2}, {y2}] has no area (x1 < x2 and y1 < y2 are needed)"
+        ));
+    }
+    None
 }
 
 /// `finite({w_j})`: every coordinate of every (grounded) waypoint is finite.

@@ -498,3 +498,59 @@ fn a_scene_with_two_objects_of_one_label_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn malformed_image_references_and_repeated_ids_are_invalid_groundings_with_or_without_a_camera() {
+    for with_camera in [true, false] {
+        let mut scene = default_scene();
+        let good = orange_cube_grounding(&scene, 0.9);
+        if !with_camera {
+            scene.camera = None;
+        }
+        let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).unwrap();
+        for (image_ref, why) in [
+            (ImageRef::Bbox([900.0, 0.0, 100.0, 50.0]), "no area"),
+            (
+                ImageRef::Bbox([10.0, 10.0, 5000.0, 60.0]),
+                "outside the image",
+            ),
+            (ImageRef::Point([f64::NAN, 3.0]), "NaN"),
+        ] {
+            let bad = Grounding {
+                image_ref,
+                ..good.clone()
+            };
+            let r = response(
+                "ur3",
+                PlanKind::ArmTcpPath,
+                vec![bad.clone()],
+                vec![WaypointTarget::Grounding(bad.id.clone())],
+            );
+            let p = pipeline.propose_response("move to the cube", &r);
+            let reasons = rejected(&mut pipeline, p);
+            assert!(
+                has(&reasons, |r| matches!(
+                    r,
+                    RejectionReason::InvalidGrounding { detail, .. } if detail.contains(why)
+                )),
+                "camera {with_camera}, {why}: {reasons:?}"
+            );
+        }
+        let twice = response(
+            "ur3",
+            PlanKind::ArmTcpPath,
+            vec![good.clone(), good.clone()],
+            vec![WaypointTarget::Grounding(good.id.clone())],
+        );
+        let p = pipeline.propose_response("move to the cube", &twice);
+        let reasons = rejected(&mut pipeline, p);
+        assert!(
+            has(&reasons, |r| matches!(
+                r,
+                RejectionReason::InvalidGrounding { detail, .. } if detail.contains("more than one")
+            )),
+            "{reasons:?}"
+        );
+        assert_nothing_executed(&pipeline);
+    }
+}
