@@ -95,9 +95,16 @@ pub struct Proposal {
     pub(crate) id: PlanId,
     pub(crate) plan: MetricPlan,
     pub(crate) language: Option<LanguageEvidence>,
+    /// Joints an arm moves to first, rest to rest, before the path (an episode's `q0`).
+    pub(crate) start_joints: Option<Vec<f64>>,
 }
 
 impl Proposal {
+    /// The joints the arm moves to before the path (an episode replay's `q0`), if any.
+    pub fn start_joints(&self) -> Option<&[f64]> {
+        self.start_joints.as_deref()
+    }
+
     /// Its id in the session.
     pub fn id(&self) -> PlanId {
         self.id

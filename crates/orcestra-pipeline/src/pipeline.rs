@@ -205,6 +205,7 @@ impl Pipeline {
             id,
             plan,
             language: None,
+            start_joints: None,
         }
     }
 
@@ -237,8 +238,15 @@ impl Pipeline {
             .robot(robot_id)
             .ok_or_else(|| PipelineError::NotInScene(robot_id.to_owned()))?;
         let plan = crate::plan_from_episode(episode, robot)?;
+        // An arm replays as recorded: first to q0, then the path from there (the same IK
+        // branch as at record time), as `replay_in_scene` does on the twin.
+        let start_joints = (robot.model.embodiment() == orcestra_plan::Embodiment::Manipulator
+            && !episode.q0.is_empty())
+        .then(|| episode.q0.clone());
         tracing::info!(episode = %episode.name, robot = %robot_id, "episode proposed for replay");
-        Ok(self.propose(plan))
+        let mut proposal = self.propose(plan);
+        proposal.start_joints = start_joints;
+        Ok(proposal)
     }
 
     /// The episode that `plan` records when it is confirmed now: waypoints relative to its
@@ -280,6 +288,7 @@ impl Pipeline {
             id,
             plan,
             language: Some(evidence),
+            start_joints: None,
         }
     }
 
@@ -299,6 +308,7 @@ impl Pipeline {
             &self.model,
             &proposal.plan,
             proposal.language.as_ref(),
+            proposal.start_joints.as_deref(),
             self.options.tau,
         );
         match preview {
@@ -319,7 +329,7 @@ impl Pipeline {
                 let reasons: Vec<String> = report
                     .reasons()
                     .filter(|r| !matches!(r, orcestra_plan::RejectionReason::Skipped { .. }))
-                    .map(|r| format!("{r:?}"))
+                    .map(|r| r.to_string())
                     .collect();
                 self.log.record(
                     proposal.id,

@@ -17,6 +17,7 @@ pub fn validate_plan(
     model: &SceneModel,
     plan: &MetricPlan,
     language: Option<&LanguageEvidence>,
+    start_joints: Option<&[f64]>,
     tau: f64,
 ) -> (ValidationReport, Option<crate::Preview>) {
     let scene = model.scene();
@@ -45,7 +46,7 @@ pub fn validate_plan(
     } else if !finite.is_empty() || !ungrounded.is_empty() {
         vec![skipped("some waypoints are not finite or not grounded")]
     } else {
-        match feasible::check(model, plan) {
+        match feasible::check(model, plan, start_joints) {
             Feasibility::Feasible(p) => {
                 preview = Some(*p);
                 Vec::new()

@@ -225,3 +225,76 @@ fn validation_reports_serialise_and_reload() {
     let back: ValidationReport = io::from_json_str(&text, "<report>").unwrap();
     assert_eq!(back, report);
 }
+
+#[test]
+fn an_arm_episode_replays_through_its_q0_wherever_the_arm_stands_now() {
+    // Record on the UR3 where it stands (home joints), then replay after moving it along
+    // the table with its joints elsewhere: the preview goes to q0 first, then the path.
+    let scene = default_scene();
+    let recorder = Pipeline::new(scene.clone(), PipelineOptions::default()).unwrap();
+    let robot = recorder.scene().robot("ur3").unwrap().clone();
+    let world = |p: [f64; 3]| robot.world_from_base * nalgebra::Point3::from(p);
+    let targets: Vec<[f64; 3]> = [[0.25, 0.1, 0.25], [0.3, -0.05, 0.2]]
+        .iter()
+        .map(|p| {
+            let w = world(*p);
+            [w.x, w.y, w.z]
+        })
+        .collect();
+    let plan = MetricPlan {
+        schema_version: MetricPlan::SCHEMA_VERSION,
+        robot_id: "ur3".into(),
+        source: PlanSource::Manual,
+        motion: PlanMotion::ArmTcpPath {
+            world_tcp_targets: targets
+                .iter()
+                .map(|&position| WorldTcpTarget {
+                    position,
+                    orientation: None,
+                    note: String::new(),
+                })
+                .collect(),
+        },
+        contact_allowed: false,
+        playback_rate: 0.5,
+    };
+    let episode = recorder.episode_of("e", &plan).unwrap();
+    let q0 = episode.q0.clone();
+    assert_eq!(q0.len(), 6);
+
+    let mut moved = scene.clone();
+    let r = moved.robot_mut("ur3").unwrap();
+    r.world_from_base = planar_pose(0.05, 0.15, 0.75, 0.4);
+    let mut q_now = q0.clone();
+    q_now[0] += 0.6;
+    q_now[3] -= 0.3;
+    r.joint_positions = q_now.clone();
+    let mut pipeline = Pipeline::new(moved, PipelineOptions::default()).unwrap();
+    let proposal = pipeline.propose_episode(&episode, None).unwrap();
+    assert_eq!(proposal.start_joints(), Some(q0.as_slice()));
+    let v = valid(&mut pipeline, proposal);
+    let Preview::Arm {
+        joint_trajectory, ..
+    } = v.preview()
+    else {
+        panic!("an arm preview")
+    };
+    let first = &joint_trajectory.points[0].positions;
+    assert!(
+        first.iter().zip(&q_now).all(|(a, b)| (a - b).abs() < 1e-9),
+        "starts where the arm is: {first:?}"
+    );
+    assert!(
+        joint_trajectory.points.iter().any(|p| p
+            .positions
+            .iter()
+            .zip(&q0)
+            .all(|(a, b)| (a - b).abs() < 1e-9)),
+        "passes through the recorded q0"
+    );
+    // Executed on the twin, it completes.
+    let mut twin = pipeline.build_twin().unwrap();
+    let confirmed = pipeline.confirm(v);
+    let execution = pipeline.execute(confirmed, &mut twin).unwrap();
+    assert!(matches!(execution, Execution::Done(_)), "{execution:?}");
+}

@@ -4,10 +4,12 @@
 use nalgebra::Point3;
 use orcestra_kinematics::ik::ArmKinematics;
 use orcestra_kinematics::presolve::{
-    PresolveError, PresolveOptions, TcpWaypoint, presolve_arm_path,
+    PresolveError, PresolveOptions, TcpWaypoint, joint_trajectory_to_start, presolve_arm_path,
 };
 use orcestra_kinematics::reach::reach_check;
-use orcestra_plan::{PlacedRobot, RejectionReason, WorldTcpTarget};
+use orcestra_plan::{
+    JointTrajectory, JointTrajectoryPoint, PlacedRobot, RejectionReason, WorldTcpTarget,
+};
 
 use super::sweep::{self, SweepSpec};
 use crate::preview::Preview;
@@ -40,6 +42,7 @@ pub fn check(
     model: &SceneModel,
     robot: &PlacedRobot,
     world_targets: &[WorldTcpTarget],
+    start_joints: Option<&[f64]>,
     playback_rate: f64,
 ) -> Result<Preview, Vec<RejectionReason>> {
     let arm = arm_of(model, robot).map_err(|r| vec![r])?;
@@ -78,12 +81,18 @@ pub fn check(
         return Err(reasons);
     }
 
-    let q_start = model.current_joints(robot);
+    let q_current = model.current_joints(robot);
     let options = PresolveOptions {
         playback_rate,
         ..PresolveOptions::default()
     };
     let chain = arm.chain();
+    // An episode replay moves to its q0 first (rest to rest), then follows the path from q0.
+    let to_start = match start_joints {
+        Some(q0) => Some(move_to_start(chain, &q_current, q0, playback_rate)?),
+        None => None,
+    };
+    let q_start = start_joints.map_or_else(|| q_current.clone(), <[f64]>::to_vec);
     let path = presolve_arm_path(&arm, &q_start, &waypoints, &options)
         .map_err(|e| vec![presolve_reason(&e, chain.joint_names(), chain.limits())])?;
 
@@ -108,6 +117,32 @@ pub fn check(
         self_pairs: sweep::self_collision_pairs(description, &q_start, &moving),
         moving_links: moving,
     };
+    if let Some(to_start) = &to_start {
+        let mut last: Option<&[f64]> = None;
+        for (sample, point) in to_start.points.iter().enumerate() {
+            let due = sample + 1 == to_start.points.len()
+                || last.is_none_or(|q| {
+                    sweep::largest_joint_step(q, &point.positions) >= SWEEP_JOINT_STEP_RAD
+                });
+            if !due {
+                continue;
+            }
+            last = Some(&point.positions);
+            let poses = model
+                .world_link_poses(robot, chain.base_link(), &point.positions)
+                .map_err(|e| {
+                    vec![RejectionReason::IkFailed {
+                        index: 0,
+                        detail: e.to_string(),
+                    }]
+                })?;
+            if let Some(reason) =
+                sweep::check_configuration(model, robot, description, &poses, &spec, sample)
+            {
+                return Err(vec![reason]);
+            }
+        }
+    }
     let mut last_checked_s = f64::NEG_INFINITY;
     let mut last_checked_q: Option<&[f64]> = None;
     let count = path.trajectory.points.len();
@@ -137,8 +172,14 @@ pub fn check(
         }
     }
 
-    let world_tcp_path = path
-        .trajectory
+    let (joint_trajectory, peak_joint_speed) = match to_start {
+        None => (path.trajectory, path.peak_joint_speed),
+        Some(to_start) => {
+            let peak = path.peak_joint_speed.max(peak_speed(&to_start));
+            (concatenate(to_start, path.trajectory), peak)
+        }
+    };
+    let world_tcp_path = joint_trajectory
         .points
         .iter()
         .map(|p| {
@@ -150,12 +191,74 @@ pub fn check(
         .collect();
     Ok(Preview::Arm {
         robot_id: robot.id.clone(),
-        duration_s: path.duration,
-        peak_joint_speed_rad_s: path.peak_joint_speed,
-        joint_trajectory: path.trajectory,
+        duration_s: joint_trajectory.duration(),
+        peak_joint_speed_rad_s: peak_joint_speed,
+        joint_trajectory,
         world_tcp_path,
         world_targets: world_targets.iter().map(|t| t.position).collect(),
     })
+}
+
+/// The rest-to-rest move from the arm's current joints to `q0`, refused when `q0` does not
+/// fit the arm or lies outside its limits.
+fn move_to_start(
+    chain: &orcestra_kinematics::Chain,
+    q_current: &[f64],
+    q0: &[f64],
+    playback_rate: f64,
+) -> Result<JointTrajectory, Vec<RejectionReason>> {
+    let names = chain.joint_names();
+    if q0.len() != chain.dof() {
+        return Err(vec![RejectionReason::IkFailed {
+            index: 0,
+            detail: format!(
+                "the start configuration has {} joints, the arm {}",
+                q0.len(),
+                chain.dof()
+            ),
+        }]);
+    }
+    for ((name, limits), &value) in names.iter().zip(chain.limits()).zip(q0) {
+        if !value.is_finite() || !limits.contains(value) {
+            return Err(vec![RejectionReason::JointLimit {
+                joint: name.clone(),
+                value,
+                lower: limits.lower,
+                upper: limits.upper,
+            }]);
+        }
+    }
+    joint_trajectory_to_start(names, q_current, q0, chain.limits(), playback_rate).map_err(|e| {
+        vec![RejectionReason::IkFailed {
+            index: 0,
+            detail: format!("the move to the start configuration: {e}"),
+        }]
+    })
+}
+
+/// Largest joint speed of a trajectory, rad/s.
+fn peak_speed(t: &JointTrajectory) -> f64 {
+    t.points
+        .iter()
+        .flat_map(|p| p.velocities.iter().map(|v| v.abs()))
+        .fold(0.0, f64::max)
+}
+
+/// `first` then `second` (which starts where `first` ends), one time line.
+fn concatenate(mut first: JointTrajectory, second: JointTrajectory) -> JointTrajectory {
+    let offset = first.duration();
+    let skip = usize::from(!first.points.is_empty());
+    first.points.extend(
+        second
+            .points
+            .into_iter()
+            .skip(skip)
+            .map(|p| JointTrajectoryPoint {
+                time_from_start: p.time_from_start + offset,
+                ..p
+            }),
+    );
+    first
 }
 
 /// Maps a pre-solve failure to the validation report's reasons.

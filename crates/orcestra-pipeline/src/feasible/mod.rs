@@ -31,7 +31,9 @@ pub enum Feasibility {
 
 /// Checks a plan whose robot is placed, whose kind suits the robot and whose waypoints are
 /// finite (validation checks those first).
-pub fn check(model: &SceneModel, plan: &MetricPlan) -> Feasibility {
+/// `start_joints`: where an arm moves first, rest to rest, before its path (an episode's
+/// `q0`); other embodiments start where they stand.
+pub fn check(model: &SceneModel, plan: &MetricPlan, start_joints: Option<&[f64]>) -> Feasibility {
     if plan.waypoint_count() == 0 {
         return Feasibility::Infeasible(vec![RejectionReason::EmptyPlan]);
     }
@@ -41,9 +43,13 @@ pub fn check(model: &SceneModel, plan: &MetricPlan) -> Feasibility {
         }]);
     };
     let result = match &plan.motion {
-        PlanMotion::ArmTcpPath { world_tcp_targets } => {
-            arm::check(model, robot, world_tcp_targets, plan.playback_rate)
-        }
+        PlanMotion::ArmTcpPath { world_tcp_targets } => arm::check(
+            model,
+            robot,
+            world_tcp_targets,
+            start_joints,
+            plan.playback_rate,
+        ),
         PlanMotion::BaseRoute { world_route_points } => {
             base::check(model, robot, world_route_points, plan.playback_rate)
         }
