@@ -20,14 +20,28 @@ use common::looks_like;
 
 const INSTALL: &str = "apt-get install -y xvfb mesa-vulkan-drivers libvulkan1 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0";
 
+/// An Xvfb this test started. Stopped with SIGTERM so that it removes its lock file and
+/// socket (SIGKILL leaves them behind), SIGKILL only when it does not go.
 struct Xvfb(Option<Child>);
 
 impl Drop for Xvfb {
     fn drop(&mut self) {
-        if let Some(c) = self.0.as_mut() {
-            let _ = c.kill();
-            let _ = c.wait();
+        let Some(c) = self.0.as_mut() else { return };
+        if let Ok(pid) = i32::try_from(c.id()) {
+            // SAFETY: signalling our own child process.
+            unsafe {
+                libc::kill(pid, libc::SIGTERM);
+            }
         }
+        let start = Instant::now();
+        while start.elapsed() < Duration::from_secs(3) {
+            if let Ok(Some(_)) = c.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = c.kill();
+        let _ = c.wait();
     }
 }
 
@@ -55,37 +69,44 @@ fn display() -> (String, Xvfb) {
         }
         panic!("the desktop test needs a display: set DISPLAY or install Xvfb ({INSTALL})");
     }
-    // A display number without a lock file (a stale socket alone is fine: Xvfb replaces it).
-    let n = (90..120)
-        .find(|n| !Path::new(&format!("/tmp/.X{n}-lock")).exists())
-        .expect("a free X display number in 90..120");
-    let display = format!(":{n}");
+    // Xvfb picks a free display number itself (`-displayfd`: it skips displays in use and
+    // takes over stale lock files) and writes it on stdout once it accepts connections.
     let mut child = Command::new("Xvfb")
         .args([
-            display.as_str(),
+            "-displayfd",
+            "1",
             "-screen",
             "0",
             "1280x800x24",
             "-nolisten",
             "tcp",
         ])
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
         .unwrap_or_else(|e| panic!("starting Xvfb: {e}"));
-    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-    let start = Instant::now();
-    // Ready when its socket accepts connections.
-    while std::os::unix::net::UnixStream::connect(&socket).is_err() {
-        if let Ok(Some(status)) = child.try_wait() {
-            panic!("Xvfb on {display} exited at start ({status})");
+    let stdout = child.stdout.take().expect("piped stdout");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut line);
+        let _ = tx.send(line);
+    });
+    let line = match rx.recv_timeout(Duration::from_secs(20)) {
+        Ok(line) => line,
+        Err(_) => {
+            let _ = child.kill();
+            panic!("Xvfb did not report a display within 20 s");
         }
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "Xvfb did not come up on {display}"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    };
+    let n: u32 = line.trim().parse().unwrap_or_else(|_| {
+        let status = child.try_wait().ok().flatten();
+        panic!(
+            "Xvfb reported no display number (`{}`, exit {status:?})",
+            line.trim()
+        )
+    });
+    let display = format!(":{n}");
     (display, Xvfb(Some(child)))
 }
 
