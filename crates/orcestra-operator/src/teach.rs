@@ -187,12 +187,7 @@ impl AppState {
             return;
         };
         // A plan still on screen is superseded: cancelled in the session log, not dropped.
-        match std::mem::take(&mut self.stage) {
-            PlanStage::Validated(v) => pipeline.cancel(*v),
-            PlanStage::Rejected(r) => pipeline.cancel(*r),
-            PlanStage::Executing => self.stage = PlanStage::Executing,
-            PlanStage::None => {}
-        }
+        cancel_stage(&mut self.stage, pipeline);
         let validation = pipeline.validate(proposal);
         self.reasons = validation
             .report()
@@ -289,12 +284,7 @@ impl AppState {
         let Some(pipeline) = self.pipeline.as_mut() else {
             return;
         };
-        match std::mem::take(&mut self.stage) {
-            PlanStage::Validated(v) => pipeline.cancel(*v),
-            PlanStage::Rejected(r) => pipeline.cancel(*r),
-            PlanStage::Executing => self.stage = PlanStage::Executing,
-            PlanStage::None => {}
-        }
+        cancel_stage(&mut self.stage, pipeline);
         self.groundings.clear();
         self.image_boxes.clear();
     }
@@ -472,5 +462,16 @@ impl AppState {
         self.waypoints_executed = false;
         self.validate(proposal);
         Ok(())
+    }
+}
+
+/// Cancels a validated or rejected plan in the session log and clears the stage (an
+/// execution stays).
+fn cancel_stage(stage: &mut PlanStage, pipeline: &mut orcestra_pipeline::Pipeline) {
+    match std::mem::take(stage) {
+        PlanStage::Validated(v) => pipeline.cancel(*v),
+        PlanStage::Rejected(r) => pipeline.cancel(*r),
+        PlanStage::Executing => *stage = PlanStage::Executing,
+        PlanStage::None => {}
     }
 }

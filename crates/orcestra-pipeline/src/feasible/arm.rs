@@ -7,9 +7,7 @@ use orcestra_kinematics::presolve::{
     PresolveError, PresolveOptions, TcpWaypoint, joint_trajectory_to_start, presolve_arm_path,
 };
 use orcestra_kinematics::reach::reach_check;
-use orcestra_plan::{
-    JointTrajectory, JointTrajectoryPoint, PlacedRobot, RejectionReason, WorldTcpTarget,
-};
+use orcestra_plan::{JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget};
 
 use super::sweep::{self, SweepSpec};
 use crate::preview::Preview;
@@ -117,66 +115,37 @@ pub fn check(
         self_pairs: sweep::self_collision_pairs(description, &q_start, &moving),
         moving_links: moving,
     };
-    if let Some(to_start) = &to_start {
-        let mut last: Option<&[f64]> = None;
-        for (sample, point) in to_start.points.iter().enumerate() {
-            let due = sample + 1 == to_start.points.len()
-                || last.is_none_or(|q| {
-                    sweep::largest_joint_step(q, &point.positions) >= SWEEP_JOINT_STEP_RAD
-                });
-            if !due {
-                continue;
-            }
-            last = Some(&point.positions);
-            let poses = model
-                .world_link_poses(robot, chain.base_link(), &point.positions)
-                .map_err(|e| {
-                    vec![RejectionReason::IkFailed {
-                        index: 0,
-                        detail: e.to_string(),
-                    }]
-                })?;
-            if let Some(reason) =
-                sweep::check_configuration(model, robot, description, &poses, &spec, sample)
-            {
-                return Err(vec![reason]);
-            }
-        }
-    }
-    let mut last_checked_s = f64::NEG_INFINITY;
-    let mut last_checked_q: Option<&[f64]> = None;
-    let count = path.trajectory.points.len();
-    for (sample, point) in path.trajectory.points.iter().enumerate() {
-        let s = path.arc_length.get(sample).copied().unwrap_or(0.0);
-        // Checked every centimetre of TCP path, and wherever the joints moved on by a step
-        // (a reorientation in place swings the elbow with little TCP travel).
-        let joints_moved = last_checked_q
-            .is_none_or(|q| sweep::largest_joint_step(q, &point.positions) >= SWEEP_JOINT_STEP_RAD);
-        if s - last_checked_s < SWEEP_SPACING_M && !joints_moved && sample + 1 != count {
-            continue;
-        }
-        last_checked_s = s;
-        last_checked_q = Some(&point.positions);
+    let sweep_at = |sample: usize, q: &[f64]| -> Result<(), Vec<RejectionReason>> {
         let poses = model
-            .world_link_poses(robot, chain.base_link(), &point.positions)
+            .world_link_poses(robot, chain.base_link(), q)
             .map_err(|e| {
                 vec![RejectionReason::IkFailed {
                     index: 0,
                     detail: e.to_string(),
                 }]
             })?;
-        if let Some(reason) =
-            sweep::check_configuration(model, robot, description, &poses, &spec, sample)
-        {
-            return Err(vec![reason]);
+        match sweep::check_configuration(model, robot, description, &poses, &spec, sample) {
+            Some(reason) => Err(vec![reason]),
+            None => Ok(()),
         }
+    };
+    if let Some(to_start) = &to_start {
+        sweep::for_each_due_sample(&to_start.points, None, SWEEP_JOINT_STEP_RAD, sweep_at)?;
     }
+    // Checked every centimetre of TCP path, and wherever the joints moved on by a step (a
+    // reorientation in place swings the elbow with little TCP travel).
+    sweep::for_each_due_sample(
+        &path.trajectory.points,
+        Some((&path.arc_length, SWEEP_SPACING_M)),
+        SWEEP_JOINT_STEP_RAD,
+        sweep_at,
+    )?;
 
     let (joint_trajectory, peak_joint_speed) = match to_start {
         None => (path.trajectory, path.peak_joint_speed),
         Some(to_start) => {
             let peak = path.peak_joint_speed.max(peak_speed(&to_start));
-            (concatenate(to_start, path.trajectory), peak)
+            (sweep::concatenate(to_start, path.trajectory), peak)
         }
     };
     let world_tcp_path = joint_trajectory
@@ -242,23 +211,6 @@ fn peak_speed(t: &JointTrajectory) -> f64 {
         .iter()
         .flat_map(|p| p.velocities.iter().map(|v| v.abs()))
         .fold(0.0, f64::max)
-}
-
-/// `first` then `second` (which starts where `first` ends), one time line.
-fn concatenate(mut first: JointTrajectory, second: JointTrajectory) -> JointTrajectory {
-    let offset = first.duration();
-    let skip = usize::from(!first.points.is_empty());
-    first.points.extend(
-        second
-            .points
-            .into_iter()
-            .skip(skip)
-            .map(|p| JointTrajectoryPoint {
-                time_from_start: p.time_from_start + offset,
-                ..p
-            }),
-    );
-    first
 }
 
 /// Maps a pre-solve failure to the validation report's reasons.

@@ -8,7 +8,7 @@ use orcestra_kinematics::humanoid::{G1_ARM_BASE_LINK, g1_arm_from_description, g
 use orcestra_kinematics::ik::{IkOptions, IkTarget};
 use orcestra_kinematics::presolve::joint_trajectory_to_start;
 use orcestra_kinematics::reach::reach_check;
-use orcestra_plan::{Hand, JointTrajectory, JointTrajectoryPoint, PlacedRobot, RejectionReason};
+use orcestra_plan::{Hand, JointTrajectory, PlacedRobot, RejectionReason};
 use orcestra_robot_model::{Geometry, RobotDescription};
 
 use super::sweep::{self, SweepSpec};
@@ -201,20 +201,7 @@ pub fn check(
     for pair in configurations.windows(2) {
         let segment = joint_trajectory_to_start(&names, &pair[0], &pair[1], &limits, playback_rate)
             .map_err(|e| fail(e.to_string()))?;
-        let offset = trajectory.duration();
-        let skip = usize::from(!trajectory.points.is_empty());
-        trajectory
-            .points
-            .extend(
-                segment
-                    .points
-                    .into_iter()
-                    .skip(skip)
-                    .map(|p| JointTrajectoryPoint {
-                        time_from_start: p.time_from_start + offset,
-                        ..p
-                    }),
-            );
+        trajectory = sweep::concatenate(trajectory, segment);
     }
 
     // Sweep the arm's links against the scene.

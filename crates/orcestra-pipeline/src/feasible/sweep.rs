@@ -161,3 +161,52 @@ pub fn check_configuration(
     }
     None
 }
+
+/// Calls `check(sample, q)` on the samples a sweep must look at: the first, the last, and
+/// every one where the joints moved by `joint_step` since the last checked — or, when
+/// `arc` gives each sample's path length, where the path moved on by its spacing.
+pub fn for_each_due_sample<E>(
+    points: &[orcestra_plan::JointTrajectoryPoint],
+    arc: Option<(&[f64], f64)>,
+    joint_step: f64,
+    mut check: impl FnMut(usize, &[f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut last_q: Option<&[f64]> = None;
+    let mut last_s = f64::NEG_INFINITY;
+    for (sample, point) in points.iter().enumerate() {
+        let q = point.positions.as_slice();
+        let joints_moved = last_q.is_none_or(|l| largest_joint_step(l, q) >= joint_step);
+        let (s, path_moved) = match arc {
+            Some((lengths, spacing)) => {
+                let s = lengths.get(sample).copied().unwrap_or(0.0);
+                (s, s - last_s >= spacing)
+            }
+            None => (0.0, false),
+        };
+        if !joints_moved && !path_moved && sample + 1 != points.len() {
+            continue;
+        }
+        last_q = Some(q);
+        last_s = s;
+        check(sample, q)?;
+    }
+    Ok(())
+}
+
+/// `first` then `second` (which starts where `first` ends), one time line.
+pub fn concatenate(
+    mut first: orcestra_plan::JointTrajectory,
+    second: orcestra_plan::JointTrajectory,
+) -> orcestra_plan::JointTrajectory {
+    let offset = first.duration();
+    let skip = usize::from(!first.points.is_empty());
+    first
+        .points
+        .extend(second.points.into_iter().skip(skip).map(|p| {
+            orcestra_plan::JointTrajectoryPoint {
+                time_from_start: p.time_from_start + offset,
+                ..p
+            }
+        }));
+    first
+}
