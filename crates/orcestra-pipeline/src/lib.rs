@@ -59,7 +59,19 @@ pub enum PipelineError {
     /// A waypoint edit that does not fit the plan.
     #[error("invalid edit: {0}")]
     InvalidEdit(String),
+    /// Validation rejected the plan (eq. 4): the report says why, condition by condition.
+    #[error("rejected where the robot stands: {}", rejection_text(.0))]
+    Rejected(Box<orcestra_plan::ValidationReport>),
     /// The twin refused or failed the execution.
     #[error("execution on the twin failed")]
     Physics(#[from] orcestra_physics::PhysicsError),
+}
+
+fn rejection_text(report: &orcestra_plan::ValidationReport) -> String {
+    let reasons: Vec<String> = report
+        .reasons()
+        .filter(|r| !matches!(r, orcestra_plan::RejectionReason::Skipped { .. }))
+        .map(ToString::to_string)
+        .collect();
+    reasons.join("; ")
 }

@@ -20,8 +20,10 @@ pub struct Placement {
 }
 
 /// Replays `episode` on the scene's robot with the episode's id (or `robot_id`), moved to
-/// `placement` first when given. Fails with a typed error when the robot is not in the
-/// scene, is another model, or the twin cannot be built (a base pose off every surface).
+/// `placement` first when given, after validating it there like any plan. Fails with a typed
+/// error when the robot is not in the scene, is another model, the replay is rejected
+/// ([`PipelineError::Rejected`], with the report), or the twin cannot be built (a base pose
+/// off every surface).
 pub fn replay_in_scene(
     mut scene: Scene,
     episode: &Episode,
@@ -45,6 +47,14 @@ pub fn replay_in_scene(
     }
     if scene.robot(&robot_id).is_none() {
         return Err(PipelineError::NotInScene(robot_id));
+    }
+    // The replay is a plan like any other: validated (eq. 4) where the robot stands now
+    // before the twin moves — a replay into a table is refused with the reason, not run
+    // until the twin aborts on contact.
+    let mut pipeline = crate::Pipeline::new(scene.clone(), crate::PipelineOptions::default())?;
+    let proposal = pipeline.propose_episode(episode, Some(&robot_id))?;
+    if let crate::Validation::Invalid(rejected) = pipeline.validate(proposal) {
+        return Err(PipelineError::Rejected(Box::new(rejected.report().clone())));
     }
     let mut twin = TwinWorld::from_scene(&scene)?;
     tracing::info!(episode = %episode.name, robot = %robot_id, "replaying episode on the twin");

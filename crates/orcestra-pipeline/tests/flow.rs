@@ -298,3 +298,38 @@ fn an_arm_episode_replays_through_its_q0_wherever_the_arm_stands_now() {
     let execution = pipeline.execute(confirmed, &mut twin).unwrap();
     assert!(matches!(execution, Execution::Done(_)), "{execution:?}");
 }
+
+#[test]
+fn a_replay_into_an_obstacle_is_refused_before_the_twin_moves() {
+    let scene = default_scene();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../episodes/ur3_pick_and_place.json"
+    );
+    let episode: Episode = io::load(std::path::Path::new(path)).expect("example episode");
+    // A crate put where the first recorded target lands in the world.
+    let EpisodeWaypoints::Tcp(w) = &episode.waypoints else {
+        panic!("a TCP episode")
+    };
+    let robot = scene.robot("ur3").unwrap();
+    let first = robot.world_from_base * nalgebra::Point3::from(w[0].position);
+    let mut blocked = scene.clone();
+    let mut obstacle = blocked.objects[0].clone();
+    obstacle.label = "test crate".into();
+    obstacle.aliases.clear();
+    obstacle.shape = ObjectShape::Box {
+        half_extents: [0.08, 0.08, 0.08],
+    };
+    obstacle.world_from_object = nalgebra::Isometry3::translation(first.x, first.y, first.z);
+    obstacle.mass = None;
+    blocked.objects.push(obstacle);
+    let e = orcestra_pipeline::replay_in_scene(blocked, &episode, None, None).unwrap_err();
+    let orcestra_pipeline::PipelineError::Rejected(report) = &e else {
+        panic!("{e}")
+    };
+    assert!(!report.valid);
+    assert!(e.to_string().contains("test crate"), "{e}");
+    // Where nothing is in the way it replays.
+    let done = orcestra_pipeline::replay_in_scene(scene, &episode, None, None).unwrap();
+    assert!(done.outcome.is_completed(), "{:?}", done.outcome);
+}
