@@ -247,7 +247,7 @@ pub fn print_report(report: &ValidationReport) {
 
 /// Runs `orcestra validate`.
 pub fn run_validate(args: &ValidateArgs) -> Result<Outcome, Failure> {
-    let scene: orcestra_plan::Scene = orcestra_plan::io::load(&args.scene).input()?;
+    let scene = orcestra_plan::io::load_scene(&args.scene).input()?;
     let response: VlmResponse = orcestra_plan::io::load(&args.response).input()?;
     let mut pipeline = pipeline_for(scene, args.tau)?;
     let proposal = pipeline.propose_response(&response.intent.summary, &response);

@@ -74,7 +74,7 @@ pub fn default_scene_path() -> PathBuf {
 /// Loads `--scene` or the default scene.
 pub fn load_scene(path: Option<&PathBuf>) -> Result<Scene, Failure> {
     let path = path.cloned().unwrap_or_else(default_scene_path);
-    orcestra_plan::io::load::<Scene>(&path).input()
+    orcestra_plan::io::load_scene(&path).input()
 }
 
 /// Runs `orcestra teach`.

@@ -76,8 +76,8 @@ pub fn run_desktop(options: DesktopOptions) -> Result<(), DesktopError> {
         .scene_path
         .clone()
         .unwrap_or_else(default_scene_path);
-    let scene: orcestra_plan::Scene =
-        orcestra_plan::io::load(&scene_path).map_err(|e| DesktopError::Scene(e.to_string()))?;
+    let scene = orcestra_plan::io::load_scene(&scene_path)
+        .map_err(|e| DesktopError::Scene(e.to_string()))?;
     let mut state = AppState::new(scene, scene_path.parent().map(PathBuf::from))
         .map_err(DesktopError::Session)?;
     if let Some(url) = &options.gateway_url {

@@ -163,6 +163,22 @@ pub fn load<T: Document>(path: &Path) -> Result<T, DocumentError> {
     from_json_str(&text, &path.display().to_string())
 }
 
+/// Reads a scene file and resolves its relative paths (custom URDFs, meshes) against the
+/// file's folder ([`crate::Scene::resolve_paths_against`]).
+pub fn load_scene(path: &Path) -> Result<crate::Scene, DocumentError> {
+    let mut scene: crate::Scene = load(path)?;
+    if let Some(dir) = path.parent() {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        scene
+            .resolve_paths_against(&std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf()));
+    }
+    Ok(scene)
+}
+
 /// Pretty JSON text of a document.
 pub fn to_json_string<T: Document>(value: &T) -> Result<String, serde_json::Error> {
     serde_json::to_string_pretty(value).map(|mut s| {

@@ -32,6 +32,29 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Makes the scene's relative file paths — custom robot URDFs, mesh objects — absolute
+    /// against `dir`, the folder of the scene file, so that the pipeline, the twin and the
+    /// renderer find the same files wherever the program runs. URLs (`package://…`) and
+    /// absolute paths stay as they are.
+    pub fn resolve_paths_against(&mut self, dir: &std::path::Path) {
+        let resolve = |path: &mut String| {
+            if path.contains("://") || std::path::Path::new(path.as_str()).is_absolute() {
+                return;
+            }
+            *path = dir.join(path.as_str()).to_string_lossy().into_owned();
+        };
+        for robot in &mut self.robots {
+            if let RobotModel::Custom { urdf, .. } = &mut robot.model {
+                resolve(urdf);
+            }
+        }
+        for object in &mut self.objects {
+            if let ObjectShape::Mesh { path, .. } = &mut object.shape {
+                resolve(path);
+            }
+        }
+    }
+
     /// Current format version.
     pub const SCHEMA_VERSION: u32 = 1;
 

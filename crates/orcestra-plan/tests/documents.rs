@@ -251,3 +251,48 @@ fn saves_of_one_file_from_several_threads_never_mix() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_loaded_scene_finds_its_urdfs_and_meshes_next_to_the_scene_file() {
+    let dir = std::env::temp_dir().join(format!("orcestra-paths-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("cell")).unwrap();
+    let default = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/scenes/default.json"
+    );
+    let mut scene: Scene = load(std::path::Path::new(default)).unwrap();
+    scene.robots[0].model = RobotModel::Custom {
+        urdf: "robots/arm.urdf".into(),
+        embodiment: Embodiment::Manipulator,
+        tip_link: None,
+    };
+    scene.robots[1].model = RobotModel::Custom {
+        urdf: "package://my_arm/urdf/arm.urdf".into(),
+        embodiment: Embodiment::Manipulator,
+        tip_link: None,
+    };
+    scene.objects[0].shape = ObjectShape::Mesh {
+        path: "meshes/part.stl".into(),
+        half_extents: [0.1, 0.1, 0.1],
+    };
+    let file = dir.join("cell/scene.json");
+    save(&file, &scene).unwrap();
+    let loaded = io::load_scene(&file).unwrap();
+    let RobotModel::Custom { urdf, .. } = &loaded.robots[0].model else {
+        panic!()
+    };
+    assert_eq!(
+        std::path::Path::new(urdf),
+        dir.join("cell/robots/arm.urdf"),
+        "relative to the scene file"
+    );
+    let RobotModel::Custom { urdf, .. } = &loaded.robots[1].model else {
+        panic!()
+    };
+    assert_eq!(urdf, "package://my_arm/urdf/arm.urdf", "URLs stay");
+    let ObjectShape::Mesh { path, .. } = &loaded.objects[0].shape else {
+        panic!()
+    };
+    assert_eq!(std::path::Path::new(path), dir.join("cell/meshes/part.stl"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
