@@ -197,11 +197,8 @@ fn replay_picture(
     pictures: &mut PreviewPictures,
 ) -> Result<(), Failure> {
     let mut scene = scene.clone();
-    if let Some(Placement { x, y, yaw }) = placement {
-        let (z, _) = scene.support_at(x, y);
-        if let Some(r) = scene.robot_mut(&episode.robot_id) {
-            r.world_from_base = planar_pose(x, y, z, yaw);
-        }
+    if let Some(placement) = placement {
+        orcestra_pipeline::place_robot(&mut scene, &episode.robot_id, placement).task()?;
     }
     let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).task()?;
     let proposal = pipeline.propose_episode(episode, None).task()?;

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use orcestra_operator::{render_overlays_png, validation_overlays};
-use orcestra_pipeline::{Pipeline, PipelineOptions, Validation};
+use orcestra_pipeline::{Pipeline, PipelineOptions, Placement, Validation};
 use orcestra_plan::{Episode, MetricPlan, RejectionReason, Scene};
 use orcestra_render::{Overlays, RenderError, ViewCamera};
 
@@ -154,11 +154,8 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             let [x, y, yaw] =
                 args::fixed::<3>(text, "at").map_err(|e| bad_input(format!("{e:#}")))?;
             let robot_id = args.robot.as_deref().unwrap_or(&episode.robot_id);
-            let (z, _) = scene.support_at(x, y);
-            let robot = scene
-                .robot_mut(robot_id)
-                .ok_or_else(|| bad_input(format!("robot `{robot_id}` is not in the scene")))?;
-            robot.world_from_base = orcestra_plan::planar_pose(x, y, z, yaw);
+            orcestra_pipeline::place_robot(&mut scene, robot_id, Placement { x, y, yaw })
+                .input()?;
         }
         let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).input()?;
         let proposal = pipeline

@@ -32,7 +32,7 @@ pub use log::{LogEntry, PlanId, SessionLog, Stage};
 pub use orcestra_physics::{ExecutionOptions, ExecutionReport, ReplayReport, TwinWorld};
 pub use pipeline::{Cancellable, EditRefused, Editable, Execution, Pipeline, PipelineOptions};
 pub use preview::Preview;
-pub use replay::{Placement, replay_in_scene};
+pub use replay::{Placement, place_robot, replay_in_scene};
 pub use scene_model::SceneModel;
 
 /// Why a pipeline session could not be set up or a step could not run.

@@ -19,6 +19,27 @@ pub struct Placement {
     pub yaw: f64,
 }
 
+/// Moves the scene's robot `robot_id` to `placement`: it stands on the support surface under
+/// that point, or on the floor (bases and humanoids are lifted onto their wheels and feet
+/// when the scene is modelled). The one way front ends reposition a robot before a replay.
+pub fn place_robot(
+    scene: &mut Scene,
+    robot_id: &str,
+    Placement { x, y, yaw }: Placement,
+) -> Result<(), PipelineError> {
+    if ![x, y, yaw].iter().all(|v| v.is_finite()) {
+        return Err(PipelineError::InvalidOption(
+            "placement must be finite".into(),
+        ));
+    }
+    let (z, _) = scene.support_at(x, y);
+    let robot = scene
+        .robot_mut(robot_id)
+        .ok_or_else(|| PipelineError::NotInScene(robot_id.to_owned()))?;
+    robot.world_from_base = planar_pose(x, y, z, yaw);
+    Ok(())
+}
+
 /// Replays `episode` on the scene's robot with the episode's id (or `robot_id`), moved to
 /// `placement` first when given, after validating it there like any plan. Fails with a typed
 /// error when the robot is not in the scene, is another model, the replay is rejected
@@ -31,19 +52,8 @@ pub fn replay_in_scene(
     placement: Option<Placement>,
 ) -> Result<ReplayReport, PipelineError> {
     let robot_id = robot_id.unwrap_or(&episode.robot_id).to_owned();
-    if let Some(Placement { x, y, yaw }) = placement {
-        if ![x, y, yaw].iter().all(|v| v.is_finite()) {
-            return Err(PipelineError::InvalidOption(
-                "placement must be finite".into(),
-            ));
-        }
-        let (z, _) = scene.support_at(x, y);
-        let robot = scene
-            .robot_mut(&robot_id)
-            .ok_or_else(|| PipelineError::NotInScene(robot_id.clone()))?;
-        // Arms stand on the surface; bases and humanoids are placed by their footprint and
-        // lifted onto it by the twin.
-        robot.world_from_base = planar_pose(x, y, z, yaw);
+    if let Some(placement) = placement {
+        place_robot(&mut scene, &robot_id, placement)?;
     }
     if scene.robot(&robot_id).is_none() {
         return Err(PipelineError::NotInScene(robot_id));
