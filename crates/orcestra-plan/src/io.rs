@@ -80,6 +80,14 @@ pub enum DocumentError {
         /// Version this build reads.
         supported: u32,
     },
+    /// A scene that parses but fails [`crate::Scene::check`] (the offending field is named).
+    #[error("{origin}: {source}")]
+    InvalidScene {
+        /// File path or `<input>`.
+        origin: String,
+        /// What is wrong, and where.
+        source: crate::SceneError,
+    },
     /// A value could not be serialised (a NaN in a document that is being saved).
     #[error("cannot write {kind} to {path}: {message}")]
     Serialize {
@@ -167,6 +175,10 @@ pub fn load<T: Document>(path: &Path) -> Result<T, DocumentError> {
 /// file's folder ([`crate::Scene::resolve_paths_against`]).
 pub fn load_scene(path: &Path) -> Result<crate::Scene, DocumentError> {
     let mut scene: crate::Scene = load(path)?;
+    scene.check().map_err(|source| DocumentError::InvalidScene {
+        origin: path.display().to_string(),
+        source,
+    })?;
     if let Some(dir) = path.parent() {
         let dir = if dir.as_os_str().is_empty() {
             Path::new(".")

@@ -8,6 +8,7 @@
 //! orcestra.
 
 pub mod episode;
+pub mod image;
 pub mod io;
 pub mod plan;
 pub mod pose;
@@ -26,7 +27,7 @@ pub use pose::{PoseJson, planar_pose, yaw_of};
 pub use robot::{Embodiment, Hand, RobotModel};
 pub use scene::{
     Camera, Colour, Floor, ImageSize, LabelledObject, ObjectCategory, ObjectShape,
-    PinholeIntrinsics, PlacedRobot, Scene, SupportSurface,
+    PinholeIntrinsics, PlacedRobot, Scene, SceneError, SceneProblem, SupportSurface,
 };
 pub use script::{OperatorScript, OperatorStep};
 pub use trajectory::{BaseRoute, JointTrajectory, JointTrajectoryPoint};

@@ -110,6 +110,240 @@ impl Scene {
     }
 }
 
+/// Largest plausible distance of anything from the world origin and largest size, m.
+pub const MAX_EXTENT_M: f64 = 1000.0;
+/// How far a quaternion's norm may be from 1 and still count as a rotation.
+pub const UNIT_QUATERNION_TOLERANCE: f64 = 1e-6;
+
+/// What is wrong with a scene: the offending field (`robots[2].id`,
+/// `objects[0].shape.half_extents`, `camera.intrinsics`) and the problem.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("scene field `{field}`{}: {problem}", name.as_ref().map(|n| format!(" ({n})")).unwrap_or_default())]
+pub struct SceneError {
+    /// Path of the offending field.
+    pub field: String,
+    /// Id or label of the robot, object or surface it belongs to.
+    pub name: Option<String>,
+    /// What is wrong with it.
+    pub problem: SceneProblem,
+}
+
+impl SceneError {
+    fn named(mut self, name: &str) -> SceneError {
+        self.name = Some(name.to_owned());
+        self
+    }
+}
+
+/// The problem [`SceneError`] names.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneProblem {
+    /// A NaN or infinite number.
+    #[error("holds a NaN or an infinite number")]
+    NotFinite,
+    /// A size that must be positive (and at most [`MAX_EXTENT_M`]).
+    #[error("{value} must be positive and at most {MAX_EXTENT_M} m")]
+    NotPositive {
+        /// The value.
+        value: f64,
+    },
+    /// A position farther than [`MAX_EXTENT_M`] from the origin.
+    #[error("lies {distance} m from the origin, more than {MAX_EXTENT_M} m")]
+    TooFar {
+        /// Its distance, m.
+        distance: f64,
+    },
+    /// A rotation quaternion far from unit length.
+    #[error("the orientation has norm {norm}, not a unit quaternion")]
+    NotUnit {
+        /// Its norm.
+        norm: f64,
+    },
+    /// An empty id or label.
+    #[error("is empty")]
+    Empty,
+    /// An id or label used twice (references to it would be ambiguous).
+    #[error("`{value}` is used more than once")]
+    Duplicate {
+        /// The repeated value.
+        value: String,
+    },
+    /// A robot whose base stands outside the floor's area.
+    #[error("the base at ({x}, {y}) stands outside the floor's area")]
+    OffFloor {
+        /// World x, m.
+        x: f64,
+        /// World y, m.
+        y: f64,
+    },
+    /// An unusable camera.
+    #[error("{0}")]
+    Camera(#[from] crate::image::CameraError),
+}
+
+fn scene_error(field: impl Into<String>, problem: SceneProblem) -> SceneError {
+    SceneError {
+        field: field.into(),
+        name: None,
+        problem,
+    }
+}
+
+fn check_finite(field: &str, values: &[f64]) -> Result<(), SceneError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(scene_error(field, SceneProblem::NotFinite))
+    }
+}
+
+fn check_sizes(field: &str, values: &[f64]) -> Result<(), SceneError> {
+    check_finite(field, values)?;
+    match values.iter().find(|v| !(**v > 0.0 && **v <= MAX_EXTENT_M)) {
+        Some(&value) => Err(scene_error(field, SceneProblem::NotPositive { value })),
+        None => Ok(()),
+    }
+}
+
+fn check_position(field: &str, p: &[f64]) -> Result<(), SceneError> {
+    check_finite(field, p)?;
+    let distance = p.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if distance > MAX_EXTENT_M {
+        return Err(scene_error(field, SceneProblem::TooFar { distance }));
+    }
+    Ok(())
+}
+
+fn check_pose(field: &str, pose: &Isometry3<f64>) -> Result<(), SceneError> {
+    let t = pose.translation.vector;
+    check_position(field, &[t.x, t.y, t.z])?;
+    let q = pose.rotation.coords;
+    check_finite(field, q.as_slice())?;
+    let norm = q.norm();
+    if (norm - 1.0).abs() > UNIT_QUATERNION_TOLERANCE {
+        return Err(scene_error(field, SceneProblem::NotUnit { norm }));
+    }
+    Ok(())
+}
+
+fn check_name<'a>(
+    field: String,
+    name: &'a str,
+    seen: &mut std::collections::BTreeSet<&'a str>,
+) -> Result<(), SceneError> {
+    if name.trim().is_empty() {
+        return Err(scene_error(field, SceneProblem::Empty));
+    }
+    if !seen.insert(name) {
+        return Err(scene_error(
+            field,
+            SceneProblem::Duplicate {
+                value: name.to_owned(),
+            },
+        ));
+    }
+    Ok(())
+}
+
+impl Scene {
+    /// Scene sanity, the one set of thresholds every loader applies (files, the gateway's
+    /// input, the interpreter, the pipeline): finite numbers and unit rotations; positive
+    /// sizes; everything within [`MAX_EXTENT_M`] of the origin; unique, non-empty robot ids,
+    /// object labels and surface ids; robot bases over the floor's area; a usable camera.
+    pub fn check(&self) -> Result<(), SceneError> {
+        let floor = &self.floor;
+        check_finite("floor.height", &[floor.height])?;
+        check_sizes("floor.half_extents", &floor.half_extents)?;
+        let mut ids = std::collections::BTreeSet::new();
+        for (i, robot) in self.robots.iter().enumerate() {
+            check_name(format!("robots[{i}].id"), &robot.id, &mut ids)?;
+            Self::check_robot(floor, i, robot).map_err(|e| e.named(&robot.id))?;
+        }
+        let mut labels = std::collections::BTreeSet::new();
+        for (i, object) in self.objects.iter().enumerate() {
+            check_name(format!("objects[{i}].label"), &object.label, &mut labels)?;
+            Self::check_object(i, object).map_err(|e| e.named(&object.label))?;
+        }
+        let mut surface_ids = std::collections::BTreeSet::new();
+        for (i, surface) in self.surfaces.iter().enumerate() {
+            check_name(format!("surfaces[{i}].id"), &surface.id, &mut surface_ids)?;
+            Self::check_surface(i, surface).map_err(|e| e.named(&surface.id))?;
+        }
+        if let Some(camera) = &self.camera {
+            check_pose("camera.world_from_camera", &camera.world_from_camera)?;
+            crate::image::check_camera(camera)
+                .map_err(|e| scene_error("camera.intrinsics", SceneProblem::Camera(e)))?;
+        }
+        Ok(())
+    }
+
+    fn check_robot(floor: &Floor, i: usize, robot: &PlacedRobot) -> Result<(), SceneError> {
+        {
+            check_pose(
+                &format!("robots[{i}].world_from_base"),
+                &robot.world_from_base,
+            )?;
+            check_finite(
+                &format!("robots[{i}].joint_positions"),
+                &robot.joint_positions,
+            )?;
+            let t = robot.world_from_base.translation.vector;
+            if !floor.contains_xy(t.x, t.y) {
+                return Err(scene_error(
+                    format!("robots[{i}].world_from_base"),
+                    SceneProblem::OffFloor { x: t.x, y: t.y },
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_object(i: usize, object: &LabelledObject) -> Result<(), SceneError> {
+        {
+            check_pose(
+                &format!("objects[{i}].world_from_object"),
+                &object.world_from_object,
+            )?;
+            let field = format!("objects[{i}].shape");
+            match &object.shape {
+                ObjectShape::Box { half_extents } | ObjectShape::Mesh { half_extents, .. } => {
+                    check_sizes(&format!("{field}.half_extents"), half_extents)?
+                }
+                ObjectShape::Sphere { radius } => {
+                    check_sizes(&format!("{field}.radius"), &[*radius])?
+                }
+                ObjectShape::Cylinder {
+                    radius,
+                    half_height,
+                } => check_sizes(&field, &[*radius, *half_height])?,
+            }
+            if let Some(g) = &object.grasp_point {
+                check_position(&format!("objects[{i}].grasp_point"), g)?;
+            }
+            if let Some(mass) = object.mass {
+                check_sizes(&format!("objects[{i}].mass"), &[mass])?;
+            }
+        }
+        Ok(())
+    }
+
+    fn check_surface(i: usize, surface: &SupportSurface) -> Result<(), SceneError> {
+        {
+            check_position(
+                &format!("surfaces[{i}].centre"),
+                &[surface.centre[0], surface.centre[1], surface.height],
+            )?;
+            check_finite(&format!("surfaces[{i}].yaw"), &[surface.yaw])?;
+            check_sizes(
+                &format!("surfaces[{i}].half_extents"),
+                &surface.half_extents,
+            )?;
+            check_sizes(&format!("surfaces[{i}].thickness"), &[surface.thickness])?;
+        }
+        Ok(())
+    }
+}
+
 /// A robot twin placed in the scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

@@ -209,6 +209,14 @@ pub enum RejectionReason {
         /// Its norm.
         norm: f64,
     },
+    /// The response's intent and its plan disagree: an `unknown` intent (never executable),
+    /// a relocation without a pick and a place target.
+    IntentMismatch {
+        /// The intent.
+        intent: crate::IntentAction,
+        /// What is missing or contradictory.
+        detail: String,
+    },
     /// The plan asks for contact (α = true).
     ContactRequested,
     /// Not evaluated because an earlier condition makes it undecidable (e.g. no robot).
@@ -396,6 +404,9 @@ impl std::fmt::Display for RejectionReason {
                 "waypoint {} has an orientation of norm {norm:.4}, not a unit quaternion",
                 index + 1
             ),
+            R::IntentMismatch { intent, detail } => {
+                write!(f, "the intent `{intent:?}` does not fit the plan: {detail}")
+            }
             R::ContactRequested => write!(f, "the plan asks for contact (α), which is refused"),
             R::Skipped { because } => write!(f, "not checked: {because}"),
         }
