@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use orcestra_gateway_client::{BlockingGatewayClient, PlanRequest};
 use orcestra_pipeline::{
     Execution, ExecutionReport, Pipeline, PipelineOptions, Preview, Validation, WaypointGrounding,
 };
@@ -45,28 +46,19 @@ pub struct PlanArgs {
     pub json: bool,
 }
 
-/// Asks the gateway for `R`.
+/// Asks the gateway for `R` (a bad URL or image file is unusable input, a refusal or an
+/// unreachable gateway a failed task).
 fn response_from_gateway(
     args: &PlanArgs,
     url: &str,
     scene: &orcestra_plan::Scene,
 ) -> Result<VlmResponse, Failure> {
-    let mut request = orcestra_gateway::PlanRequest::new(scene.clone(), args.command.clone());
+    let mut request = PlanRequest::new(scene.clone(), args.command.clone());
     if let Some(image) = &args.image {
         request = request.with_image_file(image).input()?;
     }
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .input()?;
-    let answer = runtime
-        .block_on(orcestra_gateway::request_plan(
-            url,
-            args.token.as_deref(),
-            &request,
-        ))
-        .task()?;
-    Ok(answer.response)
+    let client = BlockingGatewayClient::new(url, args.token.as_deref()).input()?;
+    Ok(client.plan(&request).task()?.response)
 }
 
 /// Arguments of `orcestra validate`.

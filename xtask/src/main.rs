@@ -150,6 +150,8 @@ const APK_CRATES: &[&str] = &[
     "orcestra-pipeline",
     "orcestra-render",
     "orcestra-operator",
+    "orcestra-gateway-api",
+    "orcestra-gateway-client",
 ];
 
 const ANDROID_TARGET: &str = "aarch64-linux-android";

@@ -29,7 +29,8 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, ensure};
 use axum::body::Bytes;
 use base64::Engine;
-use orcestra_gateway::{GatewayClient, GatewayConfig, PlanRequest, VlmConfig};
+use orcestra_gateway::{GatewayConfig, VlmConfig};
+use orcestra_gateway_client::{ClientError, GatewayClient, PlanRequest};
 use orcestra_plan::Scene;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -430,8 +431,7 @@ async fn scenario(
                         own_ms: own,
                     }
                 }
-                Err(orcestra_gateway::ClientError::Api { .. })
-                | Err(orcestra_gateway::ClientError::Decode { .. }) => Outcome::Failed,
+                Err(ClientError::Api { .. }) | Err(ClientError::Decode { .. }) => Outcome::Failed,
                 Err(_) => Outcome::Lost,
             }
         }

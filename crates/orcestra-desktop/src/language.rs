@@ -5,7 +5,7 @@
 
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 
-use orcestra_gateway::PlanRequest;
+use orcestra_gateway_client::PlanRequest;
 use orcestra_plan::{Camera, Scene, VlmResponse};
 
 /// How long one gateway request may take (the gateway's own VLM deadline is shorter).
@@ -13,7 +13,7 @@ pub const GATEWAY_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(
 
 /// Checks a gateway URL before the window opens (scheme and shape).
 pub fn check_gateway_url(url: &str) -> Result<(), String> {
-    orcestra_gateway::GatewayClient::new(url, None)
+    orcestra_gateway_client::GatewayClient::new(url, None)
         .map(|_| ())
         .map_err(|e| e.to_string())
 }
@@ -50,7 +50,7 @@ impl GatewayJob {
                         .build()
                         .map_err(|e| format!("no async runtime: {e}"))?;
                     runtime.block_on(async {
-                        let client = orcestra_gateway::GatewayClient::with_timeout(
+                        let client = orcestra_gateway_client::GatewayClient::with_timeout(
                             &url,
                             None,
                             GATEWAY_TIMEOUT,

@@ -165,10 +165,10 @@ impl App {
         // The size the gateway sends to the VLM (sides multiples of 32 within its pixel
         // budget): rendered at that size, the view goes through without resampling.
         let (w, h) = gfx.size();
-        let size = orcestra_gateway::image_prep::target_size(
+        let size = orcestra_gateway_client::target_size(
             w,
             h,
-            orcestra_gateway::config::DEFAULT_MAX_IMAGE_PIXELS,
+            orcestra_gateway_client::DEFAULT_MAX_IMAGE_PIXELS,
         );
         let view = self.camera.view();
         let camera = match view.to_scene_camera(size) {

@@ -40,7 +40,7 @@ pub const DEFAULT_REQUEST_DEADLINE: Duration = Duration::from_secs(45);
 /// Default VLM model name (as vLLM/SGLang serve it).
 pub const DEFAULT_VLM_MODEL: &str = "Qwen/Qwen3-VL-8B-Instruct";
 /// Default pixel budget of the image sent to the VLM (1280 × 1280).
-pub const DEFAULT_MAX_IMAGE_PIXELS: u64 = 1280 * 1280;
+pub use orcestra_gateway_api::image_size::DEFAULT_MAX_IMAGE_PIXELS;
 /// Default transcription model.
 pub const DEFAULT_ASR_MODEL: &str = "openai/whisper-large-v3-turbo";
 

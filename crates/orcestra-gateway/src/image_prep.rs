@@ -6,7 +6,8 @@
 //!
 //! * the target size is `round(side · s / 32) · 32` per side (at least 32) with
 //!   `s = min(1, sqrt(budget / (w · h)))`, then shrunk by 32 on the longer side until the
-//!   area fits the budget ([`target_size`]);
+//!   area fits the budget ([`target_size`], pure arithmetic that clients share: it lives in
+//!   `orcestra-gateway-api`);
 //! * the whole image is scaled (no crop, no padding), so a normalized 0–1000 coordinate means
 //!   the same point in both images, and a pixel coordinate maps back by `w_original / w_sent`
 //!   per axis;
@@ -27,8 +28,7 @@ pub const JPEG_QUALITY: u8 = 90;
 pub const MAX_DECODE_SIDE: u32 = 16_384;
 /// Largest decoding allocation, bytes.
 pub const MAX_DECODE_ALLOC: u64 = 512 * 1024 * 1024;
-/// Patch size the sides are a multiple of.
-pub const PATCH: u32 = 32;
+pub use orcestra_gateway_api::image_size::{PATCH, target_size};
 
 /// Image formats the gateway takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -135,35 +135,6 @@ impl ImagePlan {
     pub fn needs_resize(&self) -> bool {
         self.original_size != self.target_size
     }
-}
-
-/// The size an image of `width × height` is sent at under a pixel `budget` (see the module
-/// docs): both sides multiples of 32, at least 32, area ≤ max(budget, 32²).
-pub fn target_size(width: u32, height: u32, budget: u64) -> (u32, u32) {
-    let budget = budget.max(u64::from(PATCH * PATCH));
-    let (w, h) = (f64::from(width.max(1)), f64::from(height.max(1)));
-    let area = w * h;
-    let scale = if area > budget as f64 {
-        (budget as f64 / area).sqrt()
-    } else {
-        1.0
-    };
-    let round = |side: f64| -> u32 {
-        let patches = (side * scale / f64::from(PATCH)).round().max(1.0);
-        // Sides are bounded by MAX_DECODE_SIDE in practice; saturate anyway.
-        (patches.min(f64::from(u32::MAX / PATCH)) as u32) * PATCH
-    };
-    let (mut tw, mut th) = (round(w), round(h));
-    while u64::from(tw) * u64::from(th) > budget {
-        if tw >= th && tw > PATCH {
-            tw -= PATCH;
-        } else if th > PATCH {
-            th -= PATCH;
-        } else {
-            break;
-        }
-    }
-    (tw, th)
 }
 
 /// Width and height from the image header, without decoding pixels.
@@ -273,31 +244,6 @@ mod tests {
         img.write_to(&mut Cursor::new(&mut out), image::ImageFormat::Png)
             .unwrap();
         out
-    }
-
-    #[test]
-    fn target_sizes_are_multiples_of_32_within_budget() {
-        let budget = DEFAULT_BUDGET;
-        for &(w, h) in &[
-            (1920, 1080),
-            (4000, 3000),
-            (1280, 960),
-            (100, 60),
-            (1, 1),
-            (16_384, 17),
-            (3000, 3000),
-        ] {
-            let (tw, th) = target_size(w, h, budget);
-            assert_eq!(tw % 32, 0, "{w}x{h}");
-            assert_eq!(th % 32, 0, "{w}x{h}");
-            assert!(
-                u64::from(tw) * u64::from(th) <= budget,
-                "{w}x{h} → {tw}x{th}"
-            );
-            assert!(tw >= 32 && th >= 32);
-        }
-        assert_eq!(target_size(1280, 960, budget), (1280, 960));
-        assert_eq!(target_size(1920, 1080, budget), (1696, 960));
     }
 
     const DEFAULT_BUDGET: u64 = crate::config::DEFAULT_MAX_IMAGE_PIXELS;

@@ -21,21 +21,19 @@
 //! response and in every log line; nothing is written to disk unless `save_dir` is set.
 //! Every error is `{"error": {"code", "message"}}` with an [`ErrorCode`].
 //!
+//! The wire types are `orcestra-gateway-api`'s (re-exported here); the client that talks to
+//! this server is `orcestra-gateway-client` (front ends depend on it, not on this crate).
+//!
 //! ```no_run
 //! # async fn demo() -> Result<(), Box<dyn std::error::Error>> {
-//! use orcestra_gateway::{GatewayConfig, PlanRequest, request_plan, spawn_ephemeral};
+//! use orcestra_gateway::{GatewayConfig, spawn_ephemeral};
 //! let gateway = spawn_ephemeral(GatewayConfig::from_env()?).await?;
-//! let text = std::fs::read_to_string("assets/scenes/default.json")?;
-//! let scene = orcestra_plan::io::from_json_str(&text, "default.json")?;
-//! let request = PlanRequest::new(scene, "move the gripper to the orange cube");
-//! let answer = request_plan(&gateway.url(), None, &request).await?;
-//! println!("{:?}", answer.response.plan);
+//! println!("listening on {}", gateway.url());
 //! gateway.shutdown().await?;
 //! # Ok(()) }
 //! ```
 
 pub mod api;
-pub mod client;
 pub mod config;
 pub mod error;
 pub mod extract;
@@ -50,9 +48,8 @@ mod store;
 pub mod vlm_client;
 
 pub use api::{BackendHealth, Health, PlanRequestJson, PlanResponse};
-pub use client::{ClientError, FileData, GatewayClient, PlanRequest, request_plan};
 pub use config::{ConfigError, GatewayConfig, TranscriptionConfig, VlmConfig, parse_duration};
-pub use error::{ApiError, ErrorBody, ErrorCode, ErrorDetail, GatewayError};
+pub use error::{ApiError, ErrorBody, ErrorCode, ErrorDetail, GatewayError, status_of};
 pub use openapi::openapi_document;
 pub use server::{
     GatewayHandle, REQUEST_ID_HEADER, check_bind, router, serve, serve_with_shutdown, spawn,

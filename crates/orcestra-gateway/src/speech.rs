@@ -8,7 +8,7 @@ use serde::Deserialize;
 
 use crate::config::TranscriptionConfig;
 use crate::error::GatewayError;
-use crate::vlm_client::error_chain;
+use orcestra_gateway_api::error_chain;
 
 /// Why no transcript came.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -64,23 +64,7 @@ impl std::fmt::Debug for SpeechClient {
     }
 }
 
-/// The file extension for an audio MIME type (Whisper servers sniff by name too).
-pub fn audio_extension(mime: &str) -> &'static str {
-    let essence = mime
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase();
-    match essence.as_str() {
-        "audio/mpeg" | "audio/mp3" => "mp3",
-        "audio/ogg" | "audio/opus" => "ogg",
-        "audio/flac" | "audio/x-flac" => "flac",
-        "audio/webm" => "webm",
-        "audio/mp4" | "audio/m4a" | "audio/x-m4a" => "m4a",
-        _ => "wav",
-    }
-}
+pub use orcestra_gateway_api::media::audio_extension;
 
 impl SpeechClient {
     /// A client for this backend.

@@ -10,6 +10,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use base64::Engine;
+use orcestra_gateway_api::error_chain;
 use orcestra_plan::{ResponseSource, Scene, VlmResponse};
 use serde::Deserialize;
 use serde_json::{Value, json};
@@ -327,19 +328,4 @@ impl VlmClient {
             }
         }
     }
-}
-
-/// An error with its sources (`error sending request: connection refused`).
-pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        let s_text = s.to_string();
-        if !text.contains(&s_text) {
-            text.push_str(": ");
-            text.push_str(&s_text);
-        }
-        source = s.source();
-    }
-    text
 }

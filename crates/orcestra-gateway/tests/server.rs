@@ -8,9 +8,8 @@ use std::time::Duration;
 
 use base64::Engine;
 use common::*;
-use orcestra_gateway::{
-    ClientError, ErrorCode, GatewayClient, GatewayConfig, GatewayError, PlanRequest, request_plan,
-};
+use orcestra_gateway::{GatewayConfig, GatewayError};
+use orcestra_gateway_client::{PlanRequest, request_plan};
 use serde_json::{Value, json};
 
 fn b64(bytes: &[u8]) -> String {
@@ -75,35 +74,6 @@ async fn offline_not_understood_is_422_with_the_reason() {
             .as_str()
             .is_some_and(|r| !r.is_empty())
     );
-}
-
-#[tokio::test]
-async fn the_client_library_round_trips_and_reports_typed_errors() {
-    let gw = gateway(GatewayConfig::default()).await;
-    let request = PlanRequest::new(scene(), COMMAND).with_image(jpeg(320, 240), "image/jpeg");
-    let answer = request_plan(&gw.url(), None, &request).await.unwrap();
-    assert_eq!(answer.response.plan.target_robot, "ur3");
-    assert_eq!(answer.command, COMMAND);
-
-    let client = GatewayClient::new(&gw.url(), None).unwrap();
-    let health = client.health().await.unwrap();
-    assert_eq!(health.plan_source, "embedded_interpreter");
-    let err = client
-        .plan(&PlanRequest::new(scene(), "fly away"))
-        .await
-        .unwrap_err();
-    assert_eq!(err.code(), Some(ErrorCode::NotUnderstood));
-    assert!(matches!(err, ClientError::Api { status: 422, .. }));
-
-    let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    let url = format!("http://{}", closed.local_addr().unwrap());
-    drop(closed);
-    let err = request_plan(&url, None, &request).await.unwrap_err();
-    assert!(matches!(err, ClientError::Unreachable { .. }), "{err}");
-    assert!(matches!(
-        GatewayClient::new("localhost:1", None),
-        Err(ClientError::InvalidUrl(_))
-    ));
 }
 
 #[tokio::test]
