@@ -35,7 +35,7 @@ impl BlockingGatewayClient {
         let runtime = tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()
-            .map_err(|e| ClientError::InsideAsyncRuntime(format!("no runtime: {e}")))?;
+            .map_err(|e| ClientError::Runtime(e.to_string()))?;
         Ok(BlockingGatewayClient { client, runtime })
     }
 

@@ -12,9 +12,12 @@ pub enum ClientError {
     #[error("`{0}` needs TLS, which this build leaves out (orcestra-gateway-client feature `tls`)")]
     TlsNotBuilt(String),
     /// A blocking call was made from inside an async runtime (use [`crate::GatewayClient`]
-    /// there), or the blocking client's own runtime could not start.
+    /// there).
     #[error("the blocking gateway client cannot run here: {0}")]
     InsideAsyncRuntime(String),
+    /// The blocking client's own runtime could not start (the OS refused its resources).
+    #[error("the blocking gateway client has no runtime: {0}")]
+    Runtime(String),
     /// An input file could not be read.
     #[error("{path}: {message}")]
     File {
