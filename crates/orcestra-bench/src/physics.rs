@@ -4,7 +4,7 @@
 //! UR3 and the KR 600 loop joint tours (rest-to-rest moves at ρ = 0.5, timed by the
 //! kinematics crate), the Scout V2 loops a 1 m square route on wheel contact, and the G1
 //! holds its posture on its drives (allowed to sleep when still, like every holding robot;
-//! `--active-humanoid` makes it loop hand reaches instead). Only the stepping is timed.
+//! `--active-humanoid` makes it loop an arm-swinging joint tour instead). Only the stepping is timed.
 //! rapier runs without its `parallel` feature: one thread. Each of `--runs` runs reports its
 //! factor; the JSON's `real_time_factor` is their median.
 //!
@@ -13,11 +13,10 @@
 use std::time::Instant;
 
 use anyhow::{Context, Result, ensure};
-use nalgebra::Point3;
 use orcestra_kinematics::mobile::{SkidSteer, base_route};
 use orcestra_kinematics::presolve::joint_trajectory_to_start;
 use orcestra_physics::{ExecutionOptions, TwinWorld};
-use orcestra_plan::{BaseRoute, Hand, JointTrajectory, RobotModel, Scene};
+use orcestra_plan::{BaseRoute, JointTrajectory, RobotModel, Scene};
 use orcestra_robot_model::builtin_description;
 use serde::Serialize;
 
@@ -36,7 +35,7 @@ pub struct Args {
     /// Scene file (default: assets/scenes/default.json).
     #[arg(long)]
     pub scene: Option<std::path::PathBuf>,
-    /// Keep the G1 busy with hand reaches instead of holding.
+    /// Keep the G1 busy swinging its arms instead of holding.
     #[arg(long)]
     pub active_humanoid: bool,
 }
@@ -134,7 +133,7 @@ struct Workload {
     ur3: JointTrajectory,
     kr600: JointTrajectory,
     route: BaseRoute,
-    reaches: Vec<(Hand, Point3<f64>)>,
+    g1: JointTrajectory,
 }
 
 fn workload(scene: &Scene) -> Result<Workload> {
@@ -178,19 +177,51 @@ fn workload(scene: &Scene) -> Result<Workload> {
         &[[x - 1.0, y], [x - 1.0, y - 1.0], [x, y - 1.0], [x, y]],
         &SkidSteer::scout_v2(),
     )?;
-    let g1 = scene
+    // The G1's arms swing forward and back, one after the other (a full-body joint tour,
+    // what the pipeline pre-solves for reaches; the twin plans nothing).
+    let g1_q = scene
         .robot("g1")
         .context("scene has no `g1`")?
-        .world_from_base;
-    let reaches = vec![
-        (Hand::Right, g1 * Point3::new(0.25, -0.25, 0.15)),
-        (Hand::Left, g1 * Point3::new(0.25, 0.25, 0.15)),
-    ];
+        .joint_positions
+        .clone();
+    let g1_desc = builtin_description(&RobotModel::G1).context("the G1 is built in")??;
+    let g1_q = if g1_q.is_empty() {
+        vec![0.0; g1_desc.movable_joint_names().len()]
+    } else {
+        g1_q
+    };
+    let with = |pairs: &[(&str, f64)]| -> Result<Vec<f64>> {
+        let names = g1_desc.movable_joint_names();
+        let mut q = g1_q.clone();
+        for (joint, value) in pairs {
+            let i = names
+                .iter()
+                .position(|n| n == joint)
+                .with_context(|| format!("the G1 has no joint {joint}"))?;
+            q[i] += value;
+        }
+        Ok(q)
+    };
+    let g1 = tour(
+        &RobotModel::G1,
+        &[
+            g1_q.clone(),
+            with(&[
+                ("right_shoulder_pitch_joint", -0.7),
+                ("right_elbow_joint", 0.6),
+            ])?,
+            g1_q.clone(),
+            with(&[
+                ("left_shoulder_pitch_joint", -0.7),
+                ("left_elbow_joint", 0.6),
+            ])?,
+        ],
+    )?;
     Ok(Workload {
         ur3,
         kr600,
         route,
-        reaches,
+        g1,
     })
 }
 
@@ -228,11 +259,9 @@ fn run_once(scene: &Scene, work: &Workload, args: &Args) -> Result<(Run, Tally, 
         worst_goal: 0.0,
     };
     let steps = (args.seconds / world.options().dt).round() as u64;
-    let mut reach_index = 0usize;
-    let mut next_reach_step = 0u64;
     let cpu0 = thread_cpu_s();
     let start = Instant::now();
-    for step in 0..steps {
+    for _ in 0..steps {
         for (id, traj) in [("ur3", &work.ur3), ("kr600", &work.kr600)] {
             if world.task_done(id)? {
                 collect(&mut world, id, &mut tally)?;
@@ -243,16 +272,9 @@ fn run_once(scene: &Scene, work: &Workload, args: &Args) -> Result<(Run, Tally, 
             collect(&mut world, "scout", &mut tally)?;
             world.start_route("scout", &work.route, &options)?;
         }
-        if args.active_humanoid && step >= next_reach_step {
-            // A reach runs to its end inside `reach`; account its steps to the budget.
-            let (hand, target) = work.reaches[reach_index % work.reaches.len()];
-            reach_index += 1;
-            let before = world.steps();
-            let r = world.reach("g1", hand, target, 0.5, &options)?;
-            if !r.execution.outcome.is_completed() {
-                tally.aborted.push(format!("g1: {:?}", r.execution.outcome));
-            }
-            next_reach_step = step + (world.steps() - before) + 500;
+        if args.active_humanoid && world.task_done("g1")? {
+            collect(&mut world, "g1", &mut tally)?;
+            world.start_joint_trajectory("g1", &work.g1, &options)?;
         }
         if world.steps() >= steps {
             break;
@@ -266,7 +288,7 @@ fn run_once(scene: &Scene, work: &Workload, args: &Args) -> Result<(Run, Tally, 
         .filter(|c| *c > 0.0);
     let simulated = world.steps() as f64 * world.options().dt;
     // Motions still running at the end: not failures, but say where they stood.
-    for id in ["ur3", "kr600", "scout"] {
+    for id in ["ur3", "kr600", "scout", "g1"] {
         if let Some(report) = world.take_report(id)?
             && !report.outcome.is_completed()
         {

@@ -2,7 +2,7 @@
 //! `glamx`, f64 flavour). Every other module speaks nalgebra and calls these functions;
 //! nothing else in the crate touches glam types directly except to pass them on to rapier.
 
-use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::{DMat3, DQuat, DVec3};
 use rapier3d_f64::math::Pose;
 
@@ -11,19 +11,9 @@ pub fn vec_to_rapier(v: &Vector3<f64>) -> DVec3 {
     DVec3::new(v.x, v.y, v.z)
 }
 
-/// nalgebra point → rapier vector.
-pub fn point_to_rapier(p: &Point3<f64>) -> DVec3 {
-    DVec3::new(p.x, p.y, p.z)
-}
-
 /// rapier vector → nalgebra vector.
 pub fn vec_from_rapier(v: DVec3) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
-}
-
-/// rapier vector → nalgebra point.
-pub fn point_from_rapier(v: DVec3) -> Point3<f64> {
-    Point3::new(v.x, v.y, v.z)
 }
 
 /// nalgebra rotation → rapier rotation.
@@ -73,10 +63,10 @@ mod tests {
         assert!((back.translation.vector - iso.translation.vector).norm() < 1e-15);
         assert!(back.rotation.angle_to(&iso.rotation) < 1e-12);
         // Same action on a point.
-        let p = Point3::new(0.1, 0.2, 0.3);
-        let a = iso * p;
-        let b = point_from_rapier(iso_to_pose(&iso).transform_point(point_to_rapier(&p)));
-        assert!((a - b).norm() < 1e-14);
+        let p = Vector3::new(0.1, 0.2, 0.3);
+        let a = iso * nalgebra::Point3::from(p);
+        let b = vec_from_rapier(iso_to_pose(&iso).transform_point(vec_to_rapier(&p)));
+        assert!((a.coords - b).norm() < 1e-14);
     }
 
     #[test]

@@ -1,17 +1,19 @@
-//! Arms on joint drives: reaching joint targets, tracking taught episodes within 1 mm at the
-//! TCP, replaying an episode at a moved base, and bad input (limits, NaN, unknown robot,
-//! base off every surface). Run in release: `cargo test --release -p orcestra-physics`.
+//! Arms on joint drives: reaching joint targets, tracking pre-solved Cartesian paths within
+//! 1 mm at the TCP (at two base poses: the same joint motion), determinism, and bad input
+//! (limits, NaN, unknown robot, base off every surface). Episodes and their replay are the
+//! pipeline's (its `replay` tests): the twin only runs trajectories.
+//! Run in release: `cargo test --release -p orcestra-physics`.
 
 mod common;
 
 use common::*;
 use nalgebra::{Isometry3, Point3};
 use orcestra_kinematics::ArmKinematics;
-use orcestra_kinematics::episode::{EpisodeSpec, teach_arm_episode};
-use orcestra_physics::*;
-use orcestra_plan::{
-    Episode, JointTrajectory, JointTrajectoryPoint, RobotModel, Scene, WorldTcpTarget,
+use orcestra_kinematics::presolve::{
+    PresolveOptions, PresolvedPath, TcpWaypoint, presolve_arm_path,
 };
+use orcestra_physics::*;
+use orcestra_plan::{JointTrajectory, JointTrajectoryPoint, RobotModel, Scene};
 
 const H: f64 = std::f64::consts::FRAC_PI_2;
 const UR3_Q0: [f64; 6] = [0.0, -H, H, -H, -H, 0.0];
@@ -27,40 +29,29 @@ fn arm_scene(model: &RobotModel, world_from_base: Isometry3<f64>, q: &[f64]) -> 
     scene
 }
 
-/// Teaches an episode through world TCP targets offset from the TCP at `q0`.
-fn taught_episode(
-    model: &RobotModel,
-    world_from_base: Isometry3<f64>,
-    q0: &[f64],
-    offsets: &[[f64; 3]],
-) -> Episode {
+/// Pre-solves a TCP path through base-frame targets offset from the TCP at `q0` (what the
+/// pipeline hands the twin for a taught path).
+fn presolved_path(model: &RobotModel, q0: &[f64], offsets: &[[f64; 3]]) -> PresolvedPath {
     let arm = ArmKinematics::for_model(model).unwrap();
-    let tcp0 = world_from_base * arm.chain().fk(q0);
-    let targets: Vec<WorldTcpTarget> = offsets
+    let tcp0 = arm.chain().fk(q0);
+    let waypoints: Vec<TcpWaypoint> = offsets
         .iter()
         .map(|o| {
-            let p = tcp0.translation.vector + nalgebra::Vector3::from(*o);
-            WorldTcpTarget {
-                position: [p.x, p.y, p.z],
-                orientation: None,
-                note: "test".into(),
-            }
+            TcpWaypoint::position(Point3::from(
+                tcp0.translation.vector + nalgebra::Vector3::from(*o),
+            ))
         })
         .collect();
-    let spec = EpisodeSpec {
-        name: format!("{model}-test"),
-        robot_id: "robot".into(),
-        model: model.clone(),
-        world_from_base,
+    let options = PresolveOptions {
         playback_rate: 0.5,
+        ..PresolveOptions::default()
     };
-    teach_arm_episode(&spec, &arm, q0, &targets).unwrap().0
+    presolve_arm_path(&arm, q0, &waypoints, &options).unwrap()
 }
 
-fn ur3_episode(world_from_base: Isometry3<f64>) -> Episode {
-    taught_episode(
+fn ur3_path() -> PresolvedPath {
+    presolved_path(
         &RobotModel::Ur3,
-        world_from_base,
         &UR3_Q0,
         &[
             [0.08, 0.0, 0.0],
@@ -74,10 +65,9 @@ fn ur3_episode(world_from_base: Isometry3<f64>) -> Episode {
 /// A KR 600 start away from the wrist singularity (A5 = 0).
 const KR600_Q_TEACH: [f64; 6] = [0.0, -1.3, 1.2, 0.3, 0.8, 0.2];
 
-fn kr600_episode(world_from_base: Isometry3<f64>) -> Episode {
-    taught_episode(
+fn kr600_path() -> PresolvedPath {
+    presolved_path(
         &RobotModel::Kr600Fortec,
-        world_from_base,
         &KR600_Q_TEACH,
         &[
             [0.3, 0.0, 0.0],
@@ -130,17 +120,49 @@ fn kr600_reaches_a_joint_target() {
     );
 }
 
-fn replay_at(
+/// Runs a pre-solved path on an arm standing at `world_from_base` (starting at the path's
+/// first point) and measures the simulated world TCP against the planned one at each
+/// trajectory point's time: `(report, world TCP RMS, planned world TCP samples)`.
+fn track_at(
     model: &RobotModel,
-    episode: &Episode,
-    base: Isometry3<f64>,
-    q_start: &[f64],
-) -> ReplayReport {
-    let mut world = TwinWorld::from_scene(&arm_scene(model, base, q_start)).unwrap();
-    replay_episode(&mut world, episode, "robot", &ReplayOptions::default()).unwrap()
+    path: &PresolvedPath,
+    world_from_base: Isometry3<f64>,
+) -> (ExecutionReport, f64, Vec<[f64; 3]>) {
+    let q_start = &path.trajectory.points[0].positions;
+    let mut world = TwinWorld::from_scene(&arm_scene(model, world_from_base, q_start)).unwrap();
+    let dt = world.options().dt;
+    let mut simulated = Vec::new();
+    let mut record = |w: &TwinWorld| simulated.push(w.tool_pose("robot").unwrap().unwrap());
+    let report = world
+        .execute_joint_trajectory_with(
+            "robot",
+            &path.trajectory,
+            &ExecutionOptions::default(),
+            Some(&mut record),
+        )
+        .unwrap();
+    let planned: Vec<Isometry3<f64>> = path
+        .base_from_tcp_samples
+        .iter()
+        .map(|p| world_from_base * p)
+        .collect();
+    let (mut sq, mut n) = (0.0, 0usize);
+    for (point, planned) in path.trajectory.points.iter().zip(&planned) {
+        let step = (point.time_from_start / dt).round() as usize;
+        if let Some(sim) = step.checked_sub(1).and_then(|s| simulated.get(s)) {
+            sq += (sim.translation.vector - planned.translation.vector).norm_squared();
+            n += 1;
+        }
+    }
+    let rms = (sq / n.max(1) as f64).sqrt();
+    let planned = planned
+        .iter()
+        .map(|p| p.translation.vector.into())
+        .collect();
+    (report, rms, planned)
 }
 
-fn assert_tracked(report: &ReplayReport) {
+fn assert_tracked(report: &ExecutionReport, world_tcp_rms_m: f64) {
     assert!(report.outcome.is_completed(), "{:?}", report.outcome);
     assert!(report.tracking.samples > 100);
     assert!(
@@ -148,58 +170,46 @@ fn assert_tracked(report: &ReplayReport) {
         "TCP RMS {} m",
         report.tracking.tcp_rms_m
     );
-    assert!(
-        report.world_tcp_rms_m.unwrap() <= 1e-3,
-        "world TCP RMS {:?} m",
-        report.world_tcp_rms_m
-    );
+    assert!(world_tcp_rms_m <= 1e-3, "world TCP RMS {world_tcp_rms_m} m");
 }
 
 #[test]
-fn ur3_episode_is_tracked_within_a_millimetre() {
-    let base = pose(0.0, 0.25, 0.75, 0.0);
-    let episode = ur3_episode(base);
-    // Start away from q0: the replay drives there first.
-    let start = [0.3, -1.4, 1.3, -1.6, -1.5, 0.2];
-    let report = replay_at(&RobotModel::Ur3, &episode, base, &start);
-    assert_tracked(&report);
-    assert!(report.to_q0_tracking.as_ref().unwrap().samples > 0);
+fn ur3_presolved_path_is_tracked_within_a_millimetre() {
+    let (report, rms, _) = track_at(&RobotModel::Ur3, &ur3_path(), pose(0.0, 0.25, 0.75, 0.0));
+    assert_tracked(&report, rms);
     println!(
-        "UR3 replay: {}",
+        "UR3 path: {}",
         serde_json::to_string(&report.tracking).unwrap()
     );
 }
 
 #[test]
-fn kr600_episode_is_tracked_within_a_millimetre() {
-    let base = pose(3.0, 0.0, 0.0, 0.0);
-    let episode = kr600_episode(base);
-    let report = replay_at(&RobotModel::Kr600Fortec, &episode, base, &KR600_Q0);
-    assert_tracked(&report);
+fn kr600_presolved_path_is_tracked_within_a_millimetre() {
+    let path = kr600_path();
+    let (report, rms, _) = track_at(&RobotModel::Kr600Fortec, &path, pose(3.0, 0.0, 0.0, 0.0));
+    assert_tracked(&report, rms);
     println!(
-        "KR 600 replay: {}",
+        "KR 600 path: {}",
         serde_json::to_string(&report.tracking).unwrap()
     );
 }
 
-/// The same episode replayed at two base poses: the planned world TCP samples differ by
-/// exactly the base transform, and the twin lands on both within 1 mm.
+/// The same joint trajectory run at two base poses: the world TCP samples differ by exactly
+/// the base transform, and the twin tracks both within 1 mm.
 #[test]
-fn repositioned_episode_lands_on_the_transformed_targets() {
-    let recorded_at = pose(0.0, 0.25, 0.75, 0.0);
-    let moved_to = pose(1.5, -0.8, 0.9, 1.1);
-    let episode = ur3_episode(recorded_at);
-    let a = replay_at(&RobotModel::Ur3, &episode, recorded_at, &UR3_Q0);
-    let b = replay_at(&RobotModel::Ur3, &episode, moved_to, &UR3_Q0);
-    assert_tracked(&a);
-    assert_tracked(&b);
-    assert_eq!(a.world_tcp_targets.len(), b.world_tcp_targets.len());
-    let b_from_a = moved_to * recorded_at.inverse();
-    for (pa, pb) in a.world_tcp_targets.iter().zip(&b.world_tcp_targets) {
+fn the_same_trajectory_tracks_at_two_base_poses() {
+    let first = pose(0.0, 0.25, 0.75, 0.0);
+    let second = pose(1.5, -0.8, 0.9, 1.1);
+    let path = ur3_path();
+    let (a, rms_a, planned_a) = track_at(&RobotModel::Ur3, &path, first);
+    let (b, rms_b, planned_b) = track_at(&RobotModel::Ur3, &path, second);
+    assert_tracked(&a, rms_a);
+    assert_tracked(&b, rms_b);
+    let b_from_a = second * first.inverse();
+    for (pa, pb) in planned_a.iter().zip(&planned_b) {
         let mapped = b_from_a * Point3::from(*pa);
         assert!((mapped - Point3::from(*pb)).norm() < 1e-9);
     }
-    // Same joint motion in both places.
     assert_eq!(a.tracking.samples, b.tracking.samples);
 }
 
@@ -304,14 +314,12 @@ fn nan_in_a_trajectory_aborts_without_moving() {
 }
 
 #[test]
-fn an_episode_for_a_robot_not_in_the_scene_is_an_error() {
+fn a_trajectory_for_a_robot_not_in_the_scene_is_an_error() {
     let mut world = ur3_world();
-    let episode = ur3_episode(pose(0.0, 0.0, 0.75, 0.0));
-    let err = replay_episode(&mut world, &episode, "ur3_2", &ReplayOptions::default()).unwrap_err();
+    let err = world
+        .execute_joint_trajectory("ur3_2", &ur3_path().trajectory)
+        .unwrap_err();
     assert!(matches!(err, PhysicsError::UnknownRobot { .. }), "{err}");
-    let kr = kr600_episode(pose(3.0, 0.0, 0.0, 0.0));
-    let err = replay_episode(&mut world, &kr, "robot", &ReplayOptions::default()).unwrap_err();
-    assert!(matches!(err, PhysicsError::ModelMismatch { .. }), "{err}");
 }
 
 #[test]
@@ -330,27 +338,17 @@ fn a_base_off_every_surface_is_an_error() {
     ));
 }
 
-/// Same inputs, same result: two replays in fresh worlds give identical reports.
+/// Same inputs, same result: two executions in fresh worlds give identical reports.
 #[test]
-fn replay_is_deterministic() {
-    let base = pose(0.0, 0.25, 0.75, 0.0);
-    let episode = ur3_episode(base);
-    let a = replay_at(
-        &RobotModel::Ur3,
-        &episode,
-        base,
-        &[0.3, -1.4, 1.3, -1.6, -1.5, 0.2],
-    );
-    let b = replay_at(
-        &RobotModel::Ur3,
-        &episode,
-        base,
-        &[0.3, -1.4, 1.3, -1.6, -1.5, 0.2],
-    );
+fn execution_is_deterministic() {
+    let path = ur3_path();
+    let (a, rms_a, _) = track_at(&RobotModel::Ur3, &path, pose(0.0, 0.25, 0.75, 0.0));
+    let (b, rms_b, _) = track_at(&RobotModel::Ur3, &path, pose(0.0, 0.25, 0.75, 0.0));
     assert_eq!(
         serde_json::to_string(&a).unwrap(),
         serde_json::to_string(&b).unwrap()
     );
+    assert_eq!(rms_a.to_bits(), rms_b.to_bits());
 }
 
 /// Lowering the arm into its own table stops at the first contact, naming link and table.
@@ -381,24 +379,6 @@ fn a_collision_aborts_and_names_the_link() {
             .zip(&later)
             .all(|(a, b)| (a - b).abs() < 2e-3)
     );
-}
-
-/// A NaN waypoint in an episode ends the replay as aborted (non-finite), never a panic.
-#[test]
-fn an_episode_with_nan_aborts() {
-    let mut world = ur3_world();
-    let mut episode = ur3_episode(pose(0.0, 0.0, 0.75, 0.0));
-    if let orcestra_plan::EpisodeWaypoints::Tcp(w) = &mut episode.waypoints {
-        w[1].position[2] = f64::NAN;
-    }
-    let report = replay_episode(&mut world, &episode, "robot", &ReplayOptions::default()).unwrap();
-    assert!(matches!(
-        report.outcome,
-        Outcome::Aborted {
-            reason: AbortReason::NonFinite { .. }
-        }
-    ));
-    assert_eq!(report.steps, 0);
 }
 
 /// A robot that already touches something when the world is built is reported.

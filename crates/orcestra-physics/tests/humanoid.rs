@@ -1,13 +1,13 @@
 //! The G1 humanoid (fixed pelvis, posture drives): it holds its standing posture for 10 s
-//! with the centre of mass inside its feet; hand reaches by IK land on their targets and
-//! report a balance check; an episode of hand targets replays with one check per reach.
+//! with the centre of mass inside its feet; a full-body joint trajectory (what the pipeline
+//! pre-solves for a reach) lands the hand where FK says, with a balance check. Reaches are
+//! planned and episodes replayed by the pipeline (its tests), not by the twin.
 
 mod common;
 
 use common::*;
-use nalgebra::Point3;
 use orcestra_physics::*;
-use orcestra_plan::{Embodiment, Episode, EpisodeWaypoints, Hand, RobotModel};
+use orcestra_plan::RobotModel;
 
 fn g1_world(options: &WorldOptions) -> TwinWorld {
     let scene = single_robot_scene(RobotModel::G1, pose(0.5, -0.3, 0.793, 0.4), vec![]);
@@ -37,85 +37,54 @@ fn g1_stays_upright_for_10_s() {
     assert!(balance.support_polygon.len() >= 4);
 }
 
-fn pelvis_point(world: &TwinWorld, x: f64, y: f64, z: f64) -> Point3<f64> {
-    world.base_pose("robot").unwrap() * Point3::new(x, y, z)
+/// The right arm's joints moved forward and bent from `q_now`, every other joint held.
+fn right_arm_forward(q_now: &[f64]) -> Vec<f64> {
+    let desc = orcestra_robot_model::catalogue::builtin_description(&RobotModel::G1)
+        .unwrap()
+        .unwrap();
+    let names = desc.movable_joint_names();
+    let mut q = q_now.to_vec();
+    for (joint, value) in [
+        ("right_shoulder_pitch_joint", -0.7),
+        ("right_shoulder_roll_joint", -0.2),
+        ("right_elbow_joint", 0.6),
+    ] {
+        let i = names.iter().position(|n| *n == joint).unwrap();
+        q[i] += value;
+    }
+    q
 }
 
 #[test]
-fn g1_reaches_with_a_balance_check() {
+fn g1_arm_trajectory_lands_where_fk_says_with_balance() {
+    // The twin runs a full-body joint trajectory (what the pipeline pre-solves for a
+    // reach) on its drives: the simulated hand ends where FK of the goal puts it, and the
+    // centre of mass stays inside the feet.
     let mut world = g1_world(&WorldOptions::default());
-    let target = pelvis_point(&world, 0.30, -0.18, 0.10);
+    let q_now = world.joint_positions("robot").unwrap();
+    let goal = right_arm_forward(&q_now);
+    let trajectory = joint_move(&RobotModel::G1, &q_now, &goal, 0.5);
     let report = world
-        .reach(
-            "robot",
-            Hand::Right,
-            target,
-            0.5,
-            &ExecutionOptions::default(),
-        )
+        .execute_joint_trajectory("robot", &trajectory)
         .unwrap();
-    println!(
-        "{}",
-        serde_json::to_string(&report.execution.tracking).unwrap()
-    );
-    println!(
-        "hand error {} m, balance margin {} m",
-        report.hand_error_m, report.balance.margin_m
-    );
-    assert!(
-        report.execution.outcome.is_completed(),
-        "{:?}",
-        report.execution.outcome
-    );
-    assert!(
-        report.hand_error_m < 0.01,
-        "hand {} m off",
-        report.hand_error_m
-    );
-    assert!(report.balance.balanced);
-    // Out of reach: reported, not a panic, nothing moves.
-    let far = pelvis_point(&world, 2.0, 0.0, 0.0);
-    let report = world
-        .reach("robot", Hand::Left, far, 0.5, &ExecutionOptions::default())
-        .unwrap();
-    assert!(matches!(
-        report.execution.outcome,
-        Outcome::Aborted {
-            reason: AbortReason::Unreachable { .. }
-        }
-    ));
-    assert_eq!(report.execution.steps, 0);
-    // Not a humanoid.
-    let scene = single_robot_scene(RobotModel::Kr600Fortec, pose(0.0, 0.0, 0.0, 0.0), vec![]);
-    let mut kr = TwinWorld::from_scene(&scene).unwrap();
-    assert!(matches!(
-        kr.reach("robot", Hand::Left, far, 0.5, &ExecutionOptions::default()),
-        Err(PhysicsError::WrongEmbodiment { .. })
-    ));
-}
-
-#[test]
-fn g1_episode_replays_with_a_balance_check_per_reach() {
-    let mut world = g1_world(&WorldOptions::default());
-    let episode = Episode {
-        schema_version: Episode::SCHEMA_VERSION,
-        name: "wave".into(),
-        robot_id: "robot".into(),
-        model: RobotModel::G1,
-        embodiment: Embodiment::Humanoid,
-        world_from_base_at_record: pose(0.0, 0.0, 0.793, 0.0),
-        q0: vec![0.0; 29],
-        waypoints: EpisodeWaypoints::Hand {
-            hand: Hand::Left,
-            targets: vec![[0.30, 0.18, 0.10], [0.25, 0.25, 0.25], [0.30, 0.20, 0.15]],
-        },
-        playback_rate: 0.5,
-        created: "2025-01-01T00:00:00Z".into(),
-    };
-    let report = replay_episode(&mut world, &episode, "robot", &ReplayOptions::default()).unwrap();
-    println!("{}", serde_json::to_string(&report.hand_errors_m).unwrap());
+    println!("{}", serde_json::to_string(&report.tracking).unwrap());
     assert!(report.outcome.is_completed(), "{:?}", report.outcome);
-    assert_eq!(report.balance.len(), 3);
-    assert!(report.balance.iter().all(|b| b.balanced));
-    assert!(report.hand_errors_m.iter().all(|&e| e < 0.01));
+    let desc = orcestra_robot_model::catalogue::builtin_description(&RobotModel::G1)
+        .unwrap()
+        .unwrap();
+    let hand = desc.link_id("right_palm").unwrap();
+    let base_from_hand = desc.link_poses(&goal).unwrap()[hand];
+    let planned = world.base_pose("robot").unwrap() * base_from_hand;
+    let simulated = world
+        .link_world_poses("robot")
+        .unwrap()
+        .into_iter()
+        .find(|(name, _)| *name == desc.links[hand].name)
+        .unwrap()
+        .1;
+    let error = (planned.translation.vector - simulated.translation.vector).norm();
+    println!("hand error {error} m");
+    assert!(error < 0.01, "hand {error} m off FK of the goal");
+    let balance = world.balance("robot", DEFAULT_BALANCE_MARGIN_M).unwrap();
+    assert!(balance.balanced, "{balance:?}");
 }
