@@ -218,7 +218,8 @@ fn teach_check_show_and_hostile_episodes() {
     assert_eq!(code(&show), 0);
     assert!(String::from_utf8_lossy(&show.stdout).contains("3 TCP targets"));
 
-    // An unreachable waypoint is a rejected task (exit 1) naming the waypoint.
+    // An unreachable waypoint is a rejected task (exit 1) naming the waypoint (counted from
+    // 1, as the operator sees them): validated against the scene like the desktop's teaching.
     let out = orcestra(&[
         "teach",
         "--robot",
@@ -232,7 +233,7 @@ fn teach_check_show_and_hostile_episodes() {
     ]);
     assert_eq!(code(&out), 1);
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("waypoint 1"),
+        String::from_utf8_lossy(&out.stderr).contains("waypoint 2 is"),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );

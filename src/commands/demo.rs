@@ -1,7 +1,8 @@
 //! `orcestra demo`: the main job, end to end on the default scene.
 //!
 //! 1. Teaches one UR3 and one KR 600 episode, saves them, reloads them, repositions the twins
-//!    and re-plans the replay relative to their new base poses.
+//!    and validates the replay relative to their new base poses (teaching validates against
+//!    the scene like the desktop's).
 //! 2. Replays both on the physics twin at the new poses, and teaches and replays a Scout V2
 //!    route (wheel contact) — tracking figures per run.
 //! 3. Runs the language path through the shared pipeline: the seed's two Fig. 3 commands and
@@ -12,12 +13,11 @@
 use std::path::PathBuf;
 
 use nalgebra::Isometry3;
-use orcestra_kinematics::episode::{
-    EpisodeSpec, ReplayPlan, plan_replay, teach_arm_episode, teach_base_episode,
+use orcestra_pipeline::{
+    Execution, Pipeline, PipelineOptions, Placement, Preview, TeachRequest, Validation,
+    teach_in_scene,
 };
-use orcestra_kinematics::ik::ArmKinematics;
-use orcestra_pipeline::{Execution, Pipeline, PipelineOptions, Placement, Validation};
-use orcestra_plan::{Episode, PlacedRobot, Scene, WorldTcpTarget, planar_pose, yaw_of};
+use orcestra_plan::{Episode, PlanMotion, Scene, WorldTcpTarget, yaw_of};
 use serde::Serialize;
 
 use super::print_json;
@@ -216,21 +216,28 @@ fn scout_route(
     let robot = scene
         .robot("scout")
         .ok_or_else(|| bad_input("the scene has no robot `scout`"))?;
-    let spec = EpisodeSpec {
-        name: "scout_patrol".into(),
-        robot_id: robot.id.clone(),
-        model: robot.model.clone(),
-        world_from_base: robot.world_from_base,
-        playback_rate: 0.5,
-    };
     let start = robot.world_from_base.translation.vector;
     // Clear of the cardboard box behind the start and of the traffic cone ahead.
-    let points = [
+    let points = vec![
         [start.x, start.y + 0.8],
         [start.x + 1.3, start.y + 0.8],
         [start.x + 1.3, start.y + 1.2],
     ];
-    let (episode, _) = teach_base_episode(&spec, &points).task()?;
+    let episode = teach_in_scene(
+        scene.clone(),
+        &TeachRequest {
+            name: "scout_patrol".into(),
+            robot_id: robot.id.clone(),
+            placement: None,
+            q0: None,
+            motion: PlanMotion::BaseRoute {
+                world_route_points: points,
+            },
+            playback_rate: 0.5,
+        },
+    )
+    .task()?
+    .episode;
     let file = out.join("scout_patrol.json");
     orcestra_plan::io::save(&file, &episode).task()?;
     replay_picture(scene, &episode, None, &file.with_extension("png"), pictures)?;
@@ -340,7 +347,6 @@ fn run_case(scene: &Scene, case: &DemoCase, out: &std::path::Path) -> Result<Dem
     let robot = scene
         .robot(case.robot_id)
         .ok_or_else(|| bad_input(format!("the scene has no robot `{}`", case.robot_id)))?;
-    let arm = ArmKinematics::for_model(&robot.model).task()?;
     let targets = case
         .targets
         .iter()
@@ -358,58 +364,84 @@ fn run_case(scene: &Scene, case: &DemoCase, out: &std::path::Path) -> Result<Dem
             })
         })
         .collect::<Result<Vec<_>, Failure>>()?;
-    let spec = EpisodeSpec {
-        name: case.file.trim_end_matches(".json").to_owned(),
-        robot_id: robot.id.clone(),
-        model: robot.model.clone(),
-        world_from_base: robot.world_from_base,
-        playback_rate: 0.5,
-    };
     let q0 = if robot.joint_positions.is_empty() {
         orcestra_robot_model::catalogue::home_configuration(&robot.model).to_vec()
     } else {
         robot.joint_positions.clone()
     };
-    let (episode, path) = teach_arm_episode(&spec, &arm, &q0, &targets).task()?;
+    // Taught like on the desktop: validated against the scene, then recorded.
+    let taught = teach_in_scene(
+        scene.clone(),
+        &TeachRequest {
+            name: case.file.trim_end_matches(".json").to_owned(),
+            robot_id: robot.id.clone(),
+            placement: None,
+            q0: Some(q0),
+            motion: PlanMotion::ArmTcpPath {
+                world_tcp_targets: targets,
+            },
+            playback_rate: 0.5,
+        },
+    )
+    .task()?;
+    let episode = taught.episode;
     let file = out.join(case.file);
     orcestra_plan::io::save(&file, &episode).task()?;
 
-    // Reload from disk and replay where the twin stands now, after moving it.
+    // Reload from disk and validate the replay where the twin stands after moving it.
     let reloaded: Episode = orcestra_plan::io::load(&file).task()?;
     let [x, y, yaw] = case.reposition;
-    let (z, _) = scene.support_at(x, y);
-    let moved = PlacedRobot {
-        world_from_base: planar_pose(x, y, z, yaw),
-        ..robot.clone()
+    let mut moved_scene = scene.clone();
+    orcestra_pipeline::place_robot(&mut moved_scene, &robot.id, Placement { x, y, yaw }).task()?;
+    let moved = moved_scene
+        .robot(&robot.id)
+        .ok_or_else(|| bad_input("the moved robot left the scene"))?
+        .world_from_base;
+    let mut pipeline = Pipeline::new(moved_scene, PipelineOptions::default()).task()?;
+    let proposal = pipeline.propose_episode(&reloaded, None).task()?;
+    let Validation::Valid(replay) = pipeline.validate(proposal) else {
+        return Err(bad_input(format!(
+            "the replay of {} is rejected where the robot was moved",
+            case.file
+        )));
     };
-    let plan = plan_replay(&reloaded, &moved, &q0).task()?;
-    let ReplayPlan::Arm {
-        world_tcp_samples, ..
-    } = plan
+    let (
+        Preview::Arm {
+            world_tcp_path: taught_path,
+            joint_trajectory,
+            duration_s,
+            peak_joint_speed_rad_s,
+            ..
+        },
+        Preview::Arm {
+            world_tcp_path: replay_path,
+            ..
+        },
+    ) = (&taught.preview, replay.preview())
     else {
         return Err(bad_input("an arm episode must replay as an arm plan"));
     };
-    // The replayed world path must be the recorded one carried by the base displacement.
-    let moved_from_recorded: Isometry3<f64> =
-        moved.world_from_base * episode.world_from_base_at_record.inverse();
-    let error = path
-        .base_from_tcp_samples
+    // The replayed world path passes through the taught one carried by the base
+    // displacement (the replay's first part is the move to q0, so compare the tails).
+    let moved_from_recorded: Isometry3<f64> = moved * episode.world_from_base_at_record.inverse();
+    let tail = &replay_path[replay_path.len().saturating_sub(taught_path.len())..];
+    let error = taught_path
         .iter()
-        .zip(&world_tcp_samples)
-        .map(|(base_from_tcp, replayed)| {
-            let expected = moved_from_recorded * (robot.world_from_base * base_from_tcp);
-            (expected.translation.vector - replayed.translation.vector).norm()
+        .zip(tail)
+        .map(|(taught, replayed)| {
+            let expected = moved_from_recorded * nalgebra::Point3::from(*taught);
+            (expected.coords - nalgebra::Vector3::from(*replayed)).norm()
         })
         .fold(0.0, f64::max);
     Ok(DemoRow {
         episode: file.display().to_string(),
         robot: format!("{} ({})", robot.id, robot.model),
         waypoints: episode.waypoint_count(),
-        samples: path.trajectory.points.len(),
-        duration_s: path.duration,
-        peak_joint_speed_rad_s: path.peak_joint_speed,
+        samples: joint_trajectory.points.len(),
+        duration_s: *duration_s,
+        peak_joint_speed_rad_s: *peak_joint_speed_rad_s,
         reloaded: reloaded == episode,
-        repositioned_to: [x, y, yaw_of(&moved.world_from_base)],
+        repositioned_to: [x, y, yaw_of(&moved)],
         replay_tcp_offset_error_m: error,
     })
 }

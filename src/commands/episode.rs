@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use orcestra_kinematics::episode::{check_episode, presolve_episode_arm};
-use orcestra_kinematics::ik::ArmKinematics;
-use orcestra_plan::{Episode, EpisodeWaypoints, yaw_of};
+use orcestra_pipeline::{Pipeline, PipelineOptions, Preview, Validation, check_episode};
+use orcestra_plan::{Episode, EpisodeWaypoints, Scene, yaw_of};
 
+use super::teach::load_scene;
 use crate::{Failure, Outcome, ResultExt};
 
 /// Arguments of `orcestra episode`.
@@ -19,36 +19,116 @@ pub struct Args {
 #[derive(clap::Subcommand, Debug)]
 pub enum EpisodeCommand {
     /// Load strictly and check: version, model vs embodiment vs waypoint kind, q0 length and
-    /// limits, finite waypoints, rate; for arms also that the path pre-solves.
+    /// limits, finite waypoints, rate; then validate its replay (eq. 4: reach, pre-solve,
+    /// collisions, limits) where its robot stands in the scene.
     Check {
         /// Episode file.
         file: PathBuf,
+        /// Scene with the robot (default: the built-in default scene).
+        #[arg(long)]
+        scene: Option<PathBuf>,
     },
-    /// Print a summary of the episode.
+    /// Print a summary of the episode and of its replay where its robot stands.
     Show {
         /// Episode file.
         file: PathBuf,
+        /// Scene with the robot (default: the built-in default scene).
+        #[arg(long)]
+        scene: Option<PathBuf>,
     },
 }
 
 /// Runs `orcestra episode`.
 pub fn run(args: &Args) -> Result<Outcome, Failure> {
     match &args.command {
-        EpisodeCommand::Check { file } => {
+        EpisodeCommand::Check { file, scene } => {
             let episode: Episode = orcestra_plan::io::load(file).input()?;
             check_episode(&episode).task()?;
-            if matches!(episode.waypoints, EpisodeWaypoints::Tcp(_)) {
-                let arm = ArmKinematics::for_model(&episode.model).task()?;
-                presolve_episode_arm(&episode, &arm).task()?;
+            let scene = load_scene(scene.as_ref())?;
+            match replay_validation(scene, &episode)? {
+                Validation::Valid(_) => {
+                    println!(
+                        "{}: ok (the replay validates where `{}` stands)",
+                        file.display(),
+                        episode.robot_id
+                    );
+                    Ok(Outcome::Ok)
+                }
+                Validation::Invalid(rejected) => {
+                    eprintln!(
+                        "{}: the replay is rejected where `{}` stands:",
+                        file.display(),
+                        episode.robot_id
+                    );
+                    for reason in rejected.report().reasons() {
+                        if !matches!(reason, orcestra_plan::RejectionReason::Skipped { .. }) {
+                            eprintln!("  - {reason}");
+                        }
+                    }
+                    Ok(Outcome::Rejected)
+                }
             }
-            println!("{}: ok", file.display());
-            Ok(Outcome::Ok)
         }
-        EpisodeCommand::Show { file } => {
+        EpisodeCommand::Show { file, scene } => {
             let episode: Episode = orcestra_plan::io::load(file).input()?;
             show(&episode);
+            let scene = load_scene(scene.as_ref())?;
+            match replay_validation(scene, &episode) {
+                Ok(Validation::Valid(v)) => show_replay(v.preview()),
+                Ok(Validation::Invalid(r)) => {
+                    let reasons: Vec<String> =
+                        r.report().reasons().map(ToString::to_string).collect();
+                    println!(
+                        "replay     REJECTED where it stands: {}",
+                        reasons.join("; ")
+                    );
+                }
+                Err(f) => println!("replay     cannot be validated: {:#}", f.error),
+            }
             Ok(Outcome::Ok)
         }
+    }
+}
+
+/// The episode's replay validated where its robot stands in `scene` (nothing moves).
+fn replay_validation(scene: Scene, episode: &Episode) -> Result<Validation, Failure> {
+    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).input()?;
+    let proposal = pipeline.propose_episode(episode, None).task()?;
+    Ok(pipeline.validate(proposal))
+}
+
+/// What a replay from where the robot stands runs.
+fn show_replay(preview: &Preview) {
+    match preview {
+        Preview::Arm {
+            joint_trajectory,
+            duration_s,
+            peak_joint_speed_rad_s,
+            ..
+        } => println!(
+            "replay     valid: {} samples (to q0, then the path), {:.2} s, peak joint speed {:.3} rad/s",
+            joint_trajectory.points.len(),
+            duration_s,
+            peak_joint_speed_rad_s
+        ),
+        Preview::Base {
+            route, duration_s, ..
+        } => println!(
+            "replay     valid: {} route points, about {:.1} s",
+            route.world_points.len(),
+            duration_s
+        ),
+        Preview::Humanoid {
+            joint_trajectory,
+            duration_s,
+            min_balance_margin_m,
+            ..
+        } => println!(
+            "replay     valid: {} samples, {:.2} s, balance margin ≥ {:.3} m",
+            joint_trajectory.points.len(),
+            duration_s,
+            min_balance_margin_m
+        ),
     }
 }
 
@@ -81,17 +161,6 @@ fn show(e: &Episode) {
                     "  {i:>3}  {:8.4} {:8.4} {:8.4}  {o}",
                     p.position[0], p.position[1], p.position[2]
                 );
-            }
-            if let Ok(arm) = ArmKinematics::for_model(&e.model) {
-                match presolve_episode_arm(e, &arm) {
-                    Ok(path) => println!(
-                        "pre-solve  {} samples, {:.2} s, peak joint speed {:.3} rad/s",
-                        path.trajectory.points.len(),
-                        path.duration,
-                        path.peak_joint_speed
-                    ),
-                    Err(err) => println!("pre-solve  FAILED: {err}"),
-                }
             }
         }
         EpisodeWaypoints::Floor(w) => {

@@ -145,6 +145,103 @@ pub fn episode_from_plan(
     }
 }
 
+/// Why a saved episode is inconsistent in itself (before it is placed anywhere).
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    /// The embodiment field disagrees with the model or with the waypoint kind.
+    #[error("episode embodiment {stated} does not match {actual} ({what})")]
+    EmbodimentMismatch {
+        /// What the episode says.
+        stated: Embodiment,
+        /// What it must be.
+        actual: Embodiment,
+        /// Which check failed.
+        what: &'static str,
+    },
+    /// `q0` has the wrong length, is not finite or is outside the joint limits.
+    #[error("episode start configuration q0 is invalid")]
+    InvalidStart(#[source] orcestra_robot_model::ModelError),
+    /// A mobile base episode carries joints.
+    #[error("a mobile base has no joint start configuration, got {0} values")]
+    JointsOnMobileBase(usize),
+    /// A waypoint is not finite.
+    #[error("waypoint {index} is not finite")]
+    NonFiniteWaypoint {
+        /// Waypoint index.
+        index: usize,
+    },
+    /// No waypoints.
+    #[error("the episode has no waypoints")]
+    NoWaypoints,
+    /// Playback rate outside (0, 1].
+    #[error("playback rate {0} must lie in (0, 1]")]
+    InvalidRate(f64),
+    /// The record-time base pose is not finite.
+    #[error("the record-time base pose is not finite")]
+    NonFiniteBase,
+    /// The built-in model's description could not be loaded.
+    #[error("the robot model cannot be loaded")]
+    Model(#[from] orcestra_robot_model::ModelError),
+}
+
+/// Checks an episode on its own: embodiment consistent with model and waypoint kind, rate
+/// in range, waypoints finite, and for built-in models `q0` of the right length within the
+/// joint limits. Whether it replays where a robot stands is validation's question
+/// ([`crate::Pipeline::propose_episode`]).
+pub fn check_episode(episode: &Episode) -> Result<(), EpisodeError> {
+    let rate = episode.playback_rate;
+    if !(rate.is_finite() && rate > 0.0 && rate <= 1.0) {
+        return Err(EpisodeError::InvalidRate(rate));
+    }
+    let base = &episode.world_from_base_at_record;
+    if !(base.translation.vector.iter().all(|v| v.is_finite())
+        && base.rotation.coords.iter().all(|v| v.is_finite()))
+    {
+        return Err(EpisodeError::NonFiniteBase);
+    }
+    let model_embodiment = episode.model.embodiment();
+    if episode.embodiment != model_embodiment {
+        return Err(EpisodeError::EmbodimentMismatch {
+            stated: episode.embodiment,
+            actual: model_embodiment,
+            what: "model",
+        });
+    }
+    if episode.waypoint_embodiment() != episode.embodiment {
+        return Err(EpisodeError::EmbodimentMismatch {
+            stated: episode.embodiment,
+            actual: episode.waypoint_embodiment(),
+            what: "waypoint kind",
+        });
+    }
+    if episode.waypoint_count() == 0 {
+        return Err(EpisodeError::NoWaypoints);
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let bad = match &episode.waypoints {
+        EpisodeWaypoints::Tcp(w) => w
+            .iter()
+            .position(|w| !finite(&w.position) || !w.orientation.is_none_or(|q| finite(&q))),
+        EpisodeWaypoints::Floor(w) => w.iter().position(|p| !finite(p)),
+        EpisodeWaypoints::Hand { targets, .. } => targets.iter().position(|p| !finite(p)),
+    };
+    if let Some(index) = bad {
+        return Err(EpisodeError::NonFiniteWaypoint { index });
+    }
+    if episode.embodiment == Embodiment::MobileBase {
+        return match episode.q0.len() {
+            0 => Ok(()),
+            n => Err(EpisodeError::JointsOnMobileBase(n)),
+        };
+    }
+    let Some(description) = orcestra_robot_model::builtin_description(&episode.model) else {
+        return Ok(()); // a custom URDF is checked when the scene loads it for a replay
+    };
+    description?
+        .check_joint_limits(&episode.q0)
+        .map_err(EpisodeError::InvalidStart)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
