@@ -1,8 +1,9 @@
 //! Helpers shared by the root test binaries: running the `orcestra` binary, temporary
 //! folders, and colour matching on rendered pictures.
 
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
+pub use orcestra_test_support::{looks_like, temp_dir};
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -38,21 +39,4 @@ pub fn log(out: &Output) -> String {
 /// The exit code.
 pub fn code(out: &Output) -> i32 {
     out.status.code().expect("exit code")
-}
-
-/// A fresh folder for one test, unique per process.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("orcestra-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// Whether a pixel has the hue of `c` (sRGB 0..1) at any shade between 45 % and 125 %
-/// (lighting scales it), each channel within `tol`.
-pub fn looks_like(p: [u8; 4], c: [f32; 3], tol: f32) -> bool {
-    let v = [p[0], p[1], p[2]].map(|x| f32::from(x) / 255.0);
-    let dot: f32 = v.iter().zip(&c).map(|(a, b)| a * b).sum();
-    let norm: f32 = c.iter().map(|x| x * x).sum();
-    let k = (dot / norm.max(1e-6)).clamp(0.45, 1.25);
-    v.iter().zip(&c).all(|(a, b)| (a - k * b).abs() <= tol)
 }

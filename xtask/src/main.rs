@@ -1,10 +1,15 @@
 //! Project tasks (the cargo-xtask pattern; `cargo xtask ...` is an alias in
 //! `.cargo/config.toml`).
 //!
-//! - `cargo xtask test`: the whole test suite, exactly what `.ci/run` runs. Installs missing
-//!   Debian packages when run as root (Mesa's software Vulkan, Xvfb, X client libraries),
-//!   points the tests at the vendor robot descriptions in `../shared/robots`, and runs
-//!   `cargo test --workspace --release` once.
+//! - `cargo xtask test`: the whole test suite, exactly what `.ci/run` runs. First the
+//!   conventions ([`lint`]: `cargo fmt --check`, the layering check against ARCHITECTURE.md,
+//!   `cargo clippy --workspace --all-targets -- -D warnings`, `cargo doc --no-deps` with
+//!   warnings denied, and `check-android`), then installs missing Debian packages when run
+//!   as root (Mesa's software Vulkan, Xvfb, X client libraries), points the tests at the
+//!   vendor robot descriptions in `../shared/robots`, and runs
+//!   `cargo test --workspace --release` once. `cargo xtask test --no-lint [cargo test
+//!   args..]` runs the tests alone (for iterating).
+//! - `cargo xtask lint`: the conventions alone; `cargo xtask layers`: the layering check.
 //! - `cargo xtask schemas`: regenerates `assets/schemas/*.schema.json` from the plan types.
 //! - `cargo xtask check-android`: type-checks the crates that go into the Quest APK for
 //!   `aarch64-linux-android` (adds the target with rustup when missing), so a desktop-only
@@ -14,6 +19,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, Result, bail};
+
+mod layers;
 
 /// Debian packages the test suite needs, with the command that proves each is present:
 /// Mesa's software Vulkan driver (lavapipe) and the Vulkan loader for the offscreen render
@@ -38,11 +45,22 @@ const DEBIAN_PACKAGES: &[(&str, &str)] = &[
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
-        Some("test") => test(&args[1..]),
+        Some("test") => match args.get(1).map(String::as_str) {
+            Some("--no-lint") => test(&args[2..]),
+            _ => {
+                lint()?;
+                test(&args[1..])
+            }
+        },
+        Some("lint") => lint(),
+        Some("layers") => check_layers(),
         Some("schemas") => schemas(),
         Some("check-android") => check_android(),
         _ => {
-            eprintln!("usage: cargo xtask <test [cargo test args..] | schemas | check-android>");
+            eprintln!(
+                "usage: cargo xtask <test [--no-lint] [cargo test args..] | lint | layers | \
+                 schemas | check-android>"
+            );
             std::process::exit(2);
         }
     }
@@ -53,6 +71,58 @@ fn workspace_root() -> PathBuf {
         .parent()
         .expect("xtask lives in the workspace root")
         .to_path_buf()
+}
+
+fn cargo(root: &Path) -> Command {
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(root);
+    cmd
+}
+
+fn run(what: &str, mut cmd: Command) -> Result<()> {
+    eprintln!("xtask: {what}");
+    let status = cmd.status().with_context(|| format!("running {what}"))?;
+    if !status.success() {
+        bail!("{what} failed ({status})");
+    }
+    Ok(())
+}
+
+/// The conventions CI enforces: formatting, the layering of ARCHITECTURE.md, clippy and
+/// rustdoc without warnings, and the APK crates building for Android.
+fn lint() -> Result<()> {
+    let root = workspace_root();
+    let mut fmt = cargo(&root);
+    fmt.args(["fmt", "--all", "--check"]);
+    run("cargo fmt --all --check", fmt)?;
+    check_layers()?;
+    let mut clippy = cargo(&root);
+    clippy.args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]);
+    run(
+        "cargo clippy --workspace --all-targets -- -D warnings",
+        clippy,
+    )?;
+    let mut doc = cargo(&root);
+    doc.args(["doc", "--workspace", "--no-deps"])
+        .env("RUSTDOCFLAGS", "-D warnings");
+    run(
+        "cargo doc --workspace --no-deps (RUSTDOCFLAGS=-D warnings)",
+        doc,
+    )?;
+    check_android()
+}
+
+fn check_layers() -> Result<()> {
+    let edges = layers::check(&workspace_root(), APK_CRATES)?;
+    eprintln!("xtask: layering check: {edges} workspace dependency edges, all allowed");
+    Ok(())
 }
 
 fn test(extra: &[String]) -> Result<()> {

@@ -14,25 +14,7 @@ use orcestra_render::{DrawListBuilder, MeshRef, RobotStyle, SceneDrawer, ViewCam
 use orcestra_robot_model::PackagePath;
 
 fn vendor_dir() -> PathBuf {
-    if let Some(dir) = std::env::var_os("ORCESTRA_VENDOR_ROBOTS") {
-        let dir = PathBuf::from(dir);
-        assert!(
-            dir.is_dir(),
-            "ORCESTRA_VENDOR_ROBOTS={} is not a folder",
-            dir.display()
-        );
-        return dir;
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "ORCESTRA_VENDOR_ROBOTS must be set under CI (cargo xtask test sets it)"
-    );
-    let fallback = workspace().join("../shared/robots");
-    assert!(
-        fallback.is_dir(),
-        "set ORCESTRA_VENDOR_ROBOTS to the vendor robot descriptions (../shared/robots)"
-    );
-    fallback
+    orcestra_test_support::vendor_robots_dir()
 }
 
 /// Draws one vendor robot alone on the floor; returns the list and the drawer's warnings.

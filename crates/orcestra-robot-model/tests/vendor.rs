@@ -17,25 +17,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn vendor_dir() -> PathBuf {
-    if let Some(dir) = std::env::var_os("ORCESTRA_VENDOR_ROBOTS") {
-        let dir = PathBuf::from(dir);
-        assert!(
-            dir.is_dir(),
-            "ORCESTRA_VENDOR_ROBOTS={} is not a folder",
-            dir.display()
-        );
-        return dir;
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "ORCESTRA_VENDOR_ROBOTS must be set under CI (cargo xtask test sets it)"
-    );
-    let fallback = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/robots");
-    assert!(
-        fallback.is_dir(),
-        "set ORCESTRA_VENDOR_ROBOTS to the vendor robot descriptions (../shared/robots)"
-    );
-    fallback
+    orcestra_test_support::vendor_robots_dir()
 }
 
 fn load_vendor(relative: &str) -> RobotDescription {
