@@ -4,23 +4,19 @@
 //!   scene stores a mesh's half extents, and grounding needs no finer surface than that).
 //! - Support surfaces: a solid block from the floor up to the top face, as the twin and the
 //!   collision checks model tables (never thinner than the surface's slab `thickness`).
-//! - Placed robots: every link's collision shapes (box, cylinder, capsule, sphere) at the
-//!   robot's current joint state, or at the model's home configuration
-//!   (`catalogue::home_configuration`) when the scene gives none.
-//!   Mesh collision elements are skipped (orcestra's built-in URDFs have none).
+//! - Placed robots: every link's solids of the model's collision model (box, cylinder,
+//!   capsule, sphere, and the convex hull of each collision mesh: STL, OBJ, COLLADA) from
+//!   the shared [`ModelRegistry`], at the robot's current joint state, or at the model's
+//!   default joints when the scene gives none.
 //!
 //! One BVH over the world AABBs of all shapes makes a ray query logarithmic in the number of
 //! colliders; [`SceneColliders::cast_ray`] returns the first hit with its normal and tag.
 
-use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use orcestra_plan::{Floor, ObjectShape, PlacedRobot, RobotModel, Scene};
-use orcestra_robot_model::catalogue::home_configuration;
-use orcestra_robot_model::{
-    Geometry, PackagePath, RobotDescription, builtin_description, load_urdf_file, model_info,
-};
+use orcestra_robot_model::{CollisionGeometry, ConvexHull, LoadedModel, ModelRegistry};
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
@@ -94,6 +90,8 @@ pub(crate) enum ColliderShape {
     /// Upright along the local z, cast in closed form (see the `cylinder` module).
     Cylinder(ZCylinder),
     Capsule(Capsule),
+    /// The convex hull of a collision mesh (shared with the robot's collision model).
+    Hull(Arc<ConvexHull>),
 }
 
 impl ColliderShape {
@@ -103,6 +101,7 @@ impl ColliderShape {
             ColliderShape::Ball(s) => s.cast_ray(pose, ray, max_t, true),
             ColliderShape::Cylinder(s) => s.cast(pose, ray, max_t).map(|(t, _)| t),
             ColliderShape::Capsule(s) => s.cast_ray(pose, ray, max_t, true),
+            ColliderShape::Hull(h) => h.polyhedron().cast_ray(pose, ray, max_t, true),
         }
     }
 
@@ -113,6 +112,9 @@ impl ColliderShape {
             ColliderShape::Ball(s) => s.cast_ray_and_get_normal(pose, ray, max_t, true),
             ColliderShape::Cylinder(s) => return s.cast(pose, ray, max_t),
             ColliderShape::Capsule(s) => s.cast_ray_and_get_normal(pose, ray, max_t, true),
+            ColliderShape::Hull(h) => h
+                .polyhedron()
+                .cast_ray_and_get_normal(pose, ray, max_t, true),
         };
         hit.map(|h| (h.time_of_impact, h.normal))
     }
@@ -123,6 +125,7 @@ impl ColliderShape {
             ColliderShape::Ball(s) => Shape::compute_aabb(s, pose),
             ColliderShape::Cylinder(s) => s.aabb(pose),
             ColliderShape::Capsule(s) => Shape::compute_aabb(s, pose),
+            ColliderShape::Hull(h) => Shape::compute_aabb(h.polyhedron(), pose),
         }
     }
 }
@@ -357,41 +360,22 @@ fn object_collider(
     })
 }
 
-/// Why a link geometry has no collider shape.
-pub(crate) enum LinkShapeError {
-    /// Mesh geometry: not loaded here.
-    Mesh,
-    /// A size is zero, negative or not finite.
-    Degenerate(Vec<f64>),
-}
-
-/// A URDF link geometry as a collider shape in the element's own frame (every shape here,
+/// A collision solid as a collider shape in the solid's own frame (every shape here,
 /// cylinders and capsules included, is centred on that frame with its axis along z).
-pub(crate) fn link_shape(geometry: &Geometry) -> Result<ColliderShape, LinkShapeError> {
-    let (shape, sizes) = match geometry {
-        Geometry::Box { half_extents } => (
-            ColliderShape::Cuboid(Cuboid::new(vector_from_vector3(half_extents))),
-            vec![half_extents.x, half_extents.y, half_extents.z],
-        ),
-        Geometry::Cylinder { radius, length } => (
-            ColliderShape::Cylinder(ZCylinder {
-                radius: *radius,
-                half_height: 0.5 * length,
-            }),
-            vec![*radius, *length],
-        ),
-        Geometry::Capsule { radius, length } => (
-            ColliderShape::Capsule(Capsule::new_z(0.5 * length, *radius)),
-            // A zero-length capsule is a sphere: only the radius must be positive.
-            vec![*radius, length + *radius],
-        ),
-        Geometry::Sphere { radius } => (ColliderShape::Ball(Ball::new(*radius)), vec![*radius]),
-        Geometry::Mesh { .. } => return Err(LinkShapeError::Mesh),
-    };
-    if sizes.iter().all(|s| s.is_finite() && *s > 0.0) {
-        Ok(shape)
-    } else {
-        Err(LinkShapeError::Degenerate(sizes))
+pub(crate) fn link_shape(geometry: &CollisionGeometry) -> ColliderShape {
+    match geometry {
+        CollisionGeometry::Box { half_extents } => {
+            ColliderShape::Cuboid(Cuboid::new(vector_from_vector3(half_extents)))
+        }
+        CollisionGeometry::Cylinder { radius, length } => ColliderShape::Cylinder(ZCylinder {
+            radius: *radius,
+            half_height: 0.5 * length,
+        }),
+        CollisionGeometry::Capsule { radius, length } => {
+            ColliderShape::Capsule(Capsule::new_z(0.5 * length, *radius))
+        }
+        CollisionGeometry::Sphere { radius } => ColliderShape::Ball(Ball::new(*radius)),
+        CollisionGeometry::ConvexHull(hull) => ColliderShape::Hull(hull.clone()),
     }
 }
 
@@ -402,113 +386,45 @@ fn robot_error(robot: &PlacedRobot, reason: impl std::fmt::Display) -> Grounding
     }
 }
 
-/// The robot's description, or `None` (with a warning) for a custom URDF that cannot be
-/// loaded.
-fn description(robot: &PlacedRobot) -> Result<Option<RobotDescription>, GroundingError> {
-    if let RobotModel::Custom { urdf, .. } = &robot.model {
-        return match load_urdf_file(Path::new(urdf), &PackagePath::from_env()) {
-            Ok(d) => Ok(Some(d)),
-            Err(e) => {
-                tracing::warn!(robot = %robot.id, urdf = %urdf, error = %e,
-                    "custom URDF not loadable: its geometry is left out of grounding");
-                Ok(None)
-            }
-        };
+/// The robot's loaded model from the shared registry, or `None` (with a warning) for a
+/// custom URDF that cannot be loaded.
+fn loaded_model(robot: &PlacedRobot) -> Result<Option<Arc<LoadedModel>>, GroundingError> {
+    match ModelRegistry::shared().get(&robot.model, None) {
+        Ok(m) => Ok(Some(m)),
+        Err(e) if matches!(robot.model, RobotModel::Custom { .. }) => {
+            tracing::warn!(robot = %robot.id, error = %e,
+                "custom URDF not loadable: its geometry is left out of grounding");
+            Ok(None)
+        }
+        Err(e) => Err(robot_error(robot, e)),
     }
-    match cached_builtin(&robot.model) {
-        Some(Ok(d)) => Ok(Some(d.clone())),
-        Some(Err(e)) => Err(robot_error(robot, e)),
-        None => Ok(None),
-    }
-}
-
-/// The built-in descriptions, parsed once per process: parsing the four embedded URDFs
-/// takes milliseconds (most of a default-scene collider build), and they never change.
-fn cached_builtin(model: &RobotModel) -> Option<&'static Result<RobotDescription, String>> {
-    static CACHE: [OnceLock<Option<Result<RobotDescription, String>>>; 4] = [
-        OnceLock::new(),
-        OnceLock::new(),
-        OnceLock::new(),
-        OnceLock::new(),
-    ];
-    let index = RobotModel::BUILTIN.iter().position(|m| m == model)?;
-    CACHE[index]
-        .get_or_init(|| builtin_description(model).map(|r| r.map_err(|e| e.to_string())))
-        .as_ref()
-}
-
-/// The configuration of a robot the scene gives no joint vector for, when its model has no
-/// home configuration (the Scout's wheels, custom URDFs): zero for every joint, moved into
-/// its limits when zero lies outside them.
-fn default_configuration(desc: &RobotDescription) -> Vec<f64> {
-    desc.movable_joint_limits()
-        .iter()
-        .map(|l| {
-            if l.contains(0.0) || !(l.lower.is_finite() && l.upper.is_finite()) {
-                0.0
-            } else {
-                l.mid()
-            }
-        })
-        .collect()
 }
 
 fn robot_colliders(robot: &PlacedRobot, out: &mut Vec<Collider>) -> Result<(), GroundingError> {
-    let Some(desc) = description(robot)? else {
+    let Some(model) = loaded_model(robot)? else {
         return Ok(());
     };
-    let q = if robot.joint_positions.is_empty() {
-        let home = home_configuration(&robot.model);
-        if home.len() == desc.dof() {
-            home.to_vec()
-        } else {
-            default_configuration(&desc)
-        }
-    } else {
-        robot.joint_positions.clone()
-    };
-    let root_from_link = desc.link_poses(&q).map_err(|e| robot_error(robot, e))?;
-    // `world_from_base` places the model's base link; the tree's poses are in its root.
-    let root_from_base = match model_info(&robot.model) {
-        Some(info) => {
-            let id = desc
-                .link_id(info.base_link)
-                .map_err(|e| robot_error(robot, e))?;
-            root_from_link[id]
-        }
-        None => Isometry3::identity(),
-    };
-    let world_from_root = robot.world_from_base * root_from_base.inverse();
-    let mut skipped_meshes = 0usize;
-    for (link, root_from_this) in desc.links.iter().zip(&root_from_link) {
-        let world_from_link = world_from_root * root_from_this;
-        for element in &link.collisions {
-            let world_from_element = world_from_link * element.link_from_shape;
-            let shape = match link_shape(&element.geometry) {
-                Ok(shape) => shape,
-                Err(LinkShapeError::Mesh) => {
-                    skipped_meshes += 1;
-                    continue;
-                }
-                Err(LinkShapeError::Degenerate(sizes)) => {
-                    tracing::warn!(robot = %robot.id, link = %link.name, ?sizes,
-                        "degenerate collision element skipped");
-                    continue;
-                }
-            };
+    let q = model.joints_of(robot);
+    let world_from_links = model
+        .world_link_poses(&robot.world_from_base, &q)
+        .map_err(|e| robot_error(robot, e))?;
+    for (id, (link, world_from_link)) in model
+        .description
+        .links
+        .iter()
+        .zip(&world_from_links)
+        .enumerate()
+    {
+        for element in model.collision.link_shapes(id) {
             out.push(Collider {
                 tag: ColliderTag::Robot {
                     id: robot.id.clone(),
                     link: link.name.clone(),
                 },
-                shape,
-                world_from_shape: pose_from_isometry(&world_from_element),
+                shape: link_shape(&element.geometry),
+                world_from_shape: pose_from_isometry(&(world_from_link * element.link_from_shape)),
             });
         }
-    }
-    if skipped_meshes > 0 {
-        tracing::warn!(robot = %robot.id, skipped_meshes,
-            "mesh collision elements are not grounded against (no mesh loading here)");
     }
     Ok(())
 }

@@ -36,4 +36,4 @@ pub use image::{
     GRASP_DEPTH_FRACTION, NORMALIZED_MAX, OUT_OF_RANGE_SLACK, PointPolicy, image_ref_pixel,
     normalized_to_pixel, pixel_to_normalized,
 };
-pub use queries::geometries_overlap;
+pub use queries::{QueryGeometry, geometries_overlap};

@@ -3,17 +3,20 @@
 //! point inside an obstacle. They share the colliders and the BVH that grounding builds, so
 //! "what the ray hits" and "what the arm collides with" are the same geometry.
 //!
-//! Shapes are URDF link geometries (`orcestra_robot_model::Geometry`); meshes are not
-//! loaded here, so a mesh element overlaps nothing (the built-in robots have none).
+//! Shapes are the collision model's solids (`orcestra_robot_model::CollisionGeometry`,
+//! mesh hulls included) or URDF primitives ([`QueryGeometry`]); a raw URDF mesh element has
+//! no solid until the collision model hulls it, so it overlaps nothing here.
+
+use std::borrow::Cow;
 
 use nalgebra::{Isometry3, Point3};
-use orcestra_robot_model::Geometry;
+use orcestra_robot_model::{CollisionGeometry, Geometry};
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::{Pose, Rotation};
 use parry3d_f64::query::intersection_test;
 use parry3d_f64::shape::{Cylinder, Shape};
 
-use crate::colliders::{ColliderShape, ColliderTag, LinkShapeError, SceneColliders, link_shape};
+use crate::colliders::{ColliderShape, ColliderTag, SceneColliders, link_shape};
 use crate::convert::{pose_from_isometry, vector_from_point};
 
 impl ColliderShape {
@@ -24,6 +27,7 @@ impl ColliderShape {
             ColliderShape::Cuboid(s) => f(s, pose),
             ColliderShape::Ball(s) => f(s, pose),
             ColliderShape::Capsule(s) => f(s, pose),
+            ColliderShape::Hull(h) => f(h.polyhedron(), pose),
             ColliderShape::Cylinder(c) => {
                 let cylinder = Cylinder::new(c.half_height, c.radius);
                 let y_to_z =
@@ -64,23 +68,34 @@ fn shapes_overlap(a: &ColliderShape, pose_a: &Pose, b: &ColliderShape, pose_b: &
     })
 }
 
-fn query_shape(geometry: &Geometry) -> Option<ColliderShape> {
-    match link_shape(geometry) {
-        Ok(shape) => Some(shape),
-        Err(LinkShapeError::Mesh) => None,
-        Err(LinkShapeError::Degenerate(sizes)) => {
-            tracing::debug!(?sizes, "degenerate geometry overlaps nothing");
-            None
-        }
+/// What a collision query takes: a collision model's solid, or a URDF primitive.
+pub trait QueryGeometry {
+    /// The solid, `None` when there is none (a raw mesh element, a degenerate size).
+    fn solid(&self) -> Option<Cow<'_, CollisionGeometry>>;
+}
+
+impl QueryGeometry for CollisionGeometry {
+    fn solid(&self) -> Option<Cow<'_, CollisionGeometry>> {
+        Some(Cow::Borrowed(self))
     }
 }
 
-/// Whether two URDF geometries at world poses overlap (touching counts). Meshes and
-/// degenerate sizes overlap nothing.
-pub fn geometries_overlap(
-    a: &Geometry,
+impl QueryGeometry for Geometry {
+    fn solid(&self) -> Option<Cow<'_, CollisionGeometry>> {
+        CollisionGeometry::from_primitive(self).map(Cow::Owned)
+    }
+}
+
+fn query_shape<G: QueryGeometry + ?Sized>(geometry: &G) -> Option<ColliderShape> {
+    geometry.solid().map(|g| link_shape(&g))
+}
+
+/// Whether two solids at world poses overlap (touching counts). A geometry without a solid
+/// overlaps nothing.
+pub fn geometries_overlap<A: QueryGeometry + ?Sized, B: QueryGeometry + ?Sized>(
+    a: &A,
     world_from_a: &Isometry3<f64>,
-    b: &Geometry,
+    b: &B,
     world_from_b: &Isometry3<f64>,
 ) -> bool {
     match (query_shape(a), query_shape(b)) {
@@ -98,9 +113,9 @@ impl SceneColliders {
     /// The collider with the lowest index that overlaps `geometry` placed at
     /// `world_from_shape`, among those `skip` returns `false` for (skip the robot's own
     /// links, objects the tool may touch). Touching counts as overlapping.
-    pub fn first_overlap(
+    pub fn first_overlap<G: QueryGeometry + ?Sized>(
         &self,
-        geometry: &Geometry,
+        geometry: &G,
         world_from_shape: &Isometry3<f64>,
         skip: impl Fn(&ColliderTag) -> bool,
     ) -> Option<ColliderTag> {

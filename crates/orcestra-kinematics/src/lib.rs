@@ -5,6 +5,7 @@
 //!
 //! All poses are `base_from_tip` in the chain's base link frame (REP-103), metres, radians.
 
+pub mod balance;
 pub mod chain;
 pub mod episode;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod reach;
 pub mod spline;
 pub mod timing;
 
+pub use balance::{Balance, BalanceError, balance};
 pub use chain::Chain;
 pub use error::KinematicsError;
 pub use ik::{ArmKinematics, IkError, IkOptions, IkTarget, SolverKind, pose_error};

@@ -349,15 +349,13 @@ impl AppState {
         let (z, surface) = self.scene.support_at(x, y);
         let surface = surface.map(str::to_owned);
         // A base or humanoid stands on its wheels or feet, not on its base frame.
-        let lift = self.models.get(&model).map_or(0.0, |visual| {
-            let ghost = PlacedRobot {
-                id: String::new(),
-                model: model.clone(),
-                world_from_base: orcestra_plan::planar_pose(x, y, z, yaw),
-                joint_positions: Vec::new(),
-            };
-            orcestra_pipeline::scene_model::support_lift(&self.scene, &visual.description, &ghost)
-        });
+        let ghost = PlacedRobot {
+            id: String::new(),
+            model: model.clone(),
+            world_from_base: orcestra_plan::planar_pose(x, y, z, yaw),
+            joint_positions: Vec::new(),
+        };
+        let lift = orcestra_pipeline::scene_model::support_lift(&self.scene, &ghost);
         let z = z + lift;
         let problem = placement_problem(&self.scene, x, y, ignore.as_deref());
         if let Some(p) = self.placement.as_mut() {

@@ -24,7 +24,6 @@ pub mod convert;
 mod error;
 mod exec;
 pub mod humanoid;
-mod mesh;
 pub mod mobile;
 mod replay;
 mod report;

@@ -32,7 +32,7 @@
 //! never recycled by rapier's narrow phase and the G1 alone produced 188 self pairs.)
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use orcestra_robot_model::{Geometry, JointKind, JointLimits, Link, LinkId, RobotDescription};
+use orcestra_robot_model::{CollisionGeometry, JointKind, JointLimits, LinkId, RobotDescription};
 use rapier3d_f64::prelude::{
     CoefficientCombineRule, ColliderBuilder, ColliderHandle, GenericJoint, GenericJointBuilder,
     Group, ImpulseJointHandle, InteractionGroups, InteractionTestMode, JointAxesMask, JointAxis,
@@ -41,7 +41,6 @@ use rapier3d_f64::prelude::{
 };
 
 use crate::convert::{iso_to_pose, mat_to_rapier, vec_to_rapier};
-use crate::mesh;
 use crate::tags::ColliderTag;
 
 /// Smallest mass given to a dynamic part whose links carry no URDF inertial, kg.
@@ -195,16 +194,17 @@ pub fn build(world: &mut PhysicsWorld, desc: &RobotDescription, spec: &BuildSpec
                 .can_sleep(false),
         );
         let mut colliders = Vec::new();
+        let collision = desc.collision_model();
         for (link_id, link) in desc.links.iter().enumerate() {
             if link_part[link_id] != p {
                 continue;
             }
-            for shape in &link.collisions {
+            for shape in collision.link_shapes(link_id) {
                 let part_from_shape = part_from_link[link_id] * shape.link_from_shape;
                 let Some(builder) = collider_for(&shape.geometry, &part_from_shape) else {
                     warnings.push(format!(
-                        "link `{}`: collision geometry {:?} could not be built, left out",
-                        link.name, shape.geometry
+                        "link `{}`: a collision solid could not be built, left out",
+                        link.name
                     ));
                     continue;
                 };
@@ -413,84 +413,37 @@ fn part_mass_properties(
     (mass, props)
 }
 
-/// A collider builder for one URDF collision geometry placed at `part_from_shape`.
+/// A collider builder for one solid of the collision model placed at `part_from_shape`.
 /// URDF cylinders run along z, parry's along y: a quarter turn about x maps one onto the
-/// other. Meshes become the convex hull of their vertices.
-fn collider_for(geometry: &Geometry, part_from_shape: &Isometry3<f64>) -> Option<ColliderBuilder> {
+/// other. A mesh's convex hull is built from the hull's vertices (the shape validation and
+/// grounding query).
+fn collider_for(
+    geometry: &CollisionGeometry,
+    part_from_shape: &Isometry3<f64>,
+) -> Option<ColliderBuilder> {
     let y_to_z = Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2);
     let (builder, pose) = match geometry {
-        Geometry::Box { half_extents } => (
+        CollisionGeometry::Box { half_extents } => (
             ColliderBuilder::cuboid(half_extents.x, half_extents.y, half_extents.z),
             *part_from_shape,
         ),
-        Geometry::Cylinder { radius, length } => (
+        CollisionGeometry::Cylinder { radius, length } => (
             ColliderBuilder::cylinder(0.5 * length, *radius),
             part_from_shape * y_to_z,
         ),
-        Geometry::Capsule { radius, length } => (
+        CollisionGeometry::Capsule { radius, length } => (
             ColliderBuilder::capsule_z(0.5 * length, *radius),
             *part_from_shape,
         ),
-        Geometry::Sphere { radius } => (ColliderBuilder::ball(*radius), *part_from_shape),
-        Geometry::Mesh { path, scale } => {
-            let points = mesh::load_vertices(path).ok()?;
-            let points: Vec<_> = points
+        CollisionGeometry::Sphere { radius } => (ColliderBuilder::ball(*radius), *part_from_shape),
+        CollisionGeometry::ConvexHull(hull) => {
+            let points: Vec<_> = hull
+                .vertices()
                 .iter()
-                .map(|p| vec_to_rapier(&p.component_mul(scale)))
+                .map(|p| vec_to_rapier(&p.coords))
                 .collect();
             (ColliderBuilder::convex_hull(&points)?, *part_from_shape)
         }
     };
     Some(builder.position(iso_to_pose(&pose)))
-}
-
-/// World z of the lowest point of the robot's collision shapes at `root_from_link`
-/// (`None` when it has no collision shape).
-pub fn lowest_collision_z(
-    desc: &RobotDescription,
-    world_from_root: &Isometry3<f64>,
-    root_from_link: &[Isometry3<f64>],
-) -> Option<f64> {
-    desc.links
-        .iter()
-        .enumerate()
-        .filter_map(|(id, link)| link_lowest_z(link, &(world_from_root * root_from_link[id])))
-        .reduce(f64::min)
-}
-
-/// World z of the lowest point of one link's collision shapes at `world_from_link`.
-pub fn link_lowest_z(link: &Link, world_from_link: &Isometry3<f64>) -> Option<f64> {
-    link.collisions
-        .iter()
-        .filter_map(|shape| {
-            shape_lowest_z(&shape.geometry, &(world_from_link * shape.link_from_shape))
-        })
-        .reduce(f64::min)
-}
-
-fn shape_lowest_z(geometry: &Geometry, world_from_shape: &Isometry3<f64>) -> Option<f64> {
-    let c = world_from_shape.translation.vector.z;
-    let r = world_from_shape.rotation.to_rotation_matrix();
-    // Row 2 of R: how each shape axis projects on world z.
-    let zx = r[(2, 0)].abs();
-    let zy = r[(2, 1)].abs();
-    let zz = r[(2, 2)].abs();
-    let half_depth = match geometry {
-        Geometry::Box { half_extents } => {
-            zx * half_extents.x + zy * half_extents.y + zz * half_extents.z
-        }
-        Geometry::Cylinder { radius, length } => {
-            zz * 0.5 * length + radius * (1.0 - zz * zz).max(0.0).sqrt()
-        }
-        Geometry::Capsule { radius, length } => zz * 0.5 * length + radius,
-        Geometry::Sphere { radius } => *radius,
-        Geometry::Mesh { path, scale } => {
-            let points = mesh::load_vertices(path).ok()?;
-            return points
-                .iter()
-                .map(|p| (world_from_shape * nalgebra::Point3::from(p.component_mul(scale))).z)
-                .reduce(f64::min);
-        }
-    };
-    Some(c - half_depth)
 }

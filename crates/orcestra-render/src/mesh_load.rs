@@ -1,4 +1,6 @@
-//! Mesh files (STL, OBJ, COLLADA) through the `mesh-loader` crate, cached by path.
+//! Mesh files (STL, OBJ, COLLADA) as drawable meshes: read by the robot model's mesh loader
+//! (`orcestra_robot_model::load_mesh`, the same geometry the collision model hulls),
+//! turned into GPU-ready meshes once per path.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -29,7 +31,7 @@ pub struct LoadedMesh {
 /// file is reported once.
 #[derive(Debug, Default)]
 pub struct MeshLibrary {
-    cache: HashMap<PathBuf, Result<Arc<LoadedMesh>, String>>,
+    cache: HashMap<PathBuf, Result<Arc<LoadedMesh>, orcestra_robot_model::MeshError>>,
 }
 
 impl MeshLibrary {
@@ -44,9 +46,9 @@ impl MeshLibrary {
             .cache
             .entry(path.to_path_buf())
             .or_insert_with(|| load_mesh_file(path).map(Arc::new));
-        entry.clone().map_err(|message| RenderError::Mesh {
+        entry.clone().map_err(|e| RenderError::Mesh {
             path: path.to_path_buf(),
-            message,
+            message: e.reason,
         })
     }
 
@@ -61,82 +63,34 @@ impl MeshLibrary {
     }
 }
 
-fn load_mesh_file(path: &Path) -> Result<LoadedMesh, String> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    if !matches!(ext.as_str(), "stl" | "obj" | "dae") {
-        return Err(format!(
-            "unsupported mesh format `.{ext}` (STL, OBJ and DAE are)"
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    // COLLADA's <up_axis> is not applied by mesh-loader; ROS meshes are Z_UP, a Y_UP file
-    // is turned so its y becomes z.
-    let y_up = ext == "dae" && {
-        let head = &bytes[..bytes.len().min(4096)];
-        String::from_utf8_lossy(head).contains("<up_axis>Y_UP</up_axis>")
-    };
-    let loader = mesh_loader::Loader::default();
-    let scene = loader
-        .load_from_slice(&bytes, path)
-        .map_err(|e| e.to_string())?;
-    let colors: Vec<Option<[f32; 4]>> = scene.materials.iter().map(|m| m.color.diffuse).collect();
-    let per_mesh_colors = colors.len() == scene.meshes.len();
-    let mut parts = Vec::new();
-    for (i, m) in scene.meshes.iter().enumerate() {
-        let name = format!("{}#{i}", path.display());
-        if let Some(mesh) = convert(&name, &m.vertices, &m.normals, &m.faces, y_up) {
-            parts.push(MeshPart {
-                mesh: Arc::new(mesh),
-                color: if per_mesh_colors { colors[i] } else { None },
-            });
-        }
-    }
-    if parts.is_empty() {
-        return Err("the file holds no triangles".into());
-    }
-    tracing::debug!(path = %path.display(), parts = parts.len(), "mesh loaded");
+fn load_mesh_file(path: &Path) -> Result<LoadedMesh, orcestra_robot_model::MeshError> {
+    let data = orcestra_robot_model::load_mesh(path)?;
+    let parts = data
+        .parts
+        .iter()
+        .enumerate()
+        .map(|(i, part)| {
+            let normals = part
+                .normals
+                .clone()
+                .unwrap_or_else(|| compute_normals(&part.positions, &part.indices));
+            let vertices = part
+                .positions
+                .iter()
+                .zip(&normals)
+                .map(|(&position, &normal)| Vertex { position, normal })
+                .collect();
+            let name = format!("{}#{i}", path.display());
+            MeshPart {
+                mesh: Arc::new(CpuMesh::new(name, vertices, part.indices.clone())),
+                color: part.color,
+            }
+        })
+        .collect();
     Ok(LoadedMesh {
         path: path.to_path_buf(),
         parts,
     })
-}
-
-fn convert(
-    name: &str,
-    positions: &[[f32; 3]],
-    normals: &[[f32; 3]],
-    faces: &[[u32; 3]],
-    y_up: bool,
-) -> Option<CpuMesh> {
-    let n = positions.len();
-    let indices: Vec<u32> = faces
-        .iter()
-        .filter(|f| f.iter().all(|&i| (i as usize) < n))
-        .flat_map(|f| f.iter().copied())
-        .collect();
-    if indices.is_empty() || positions.iter().flatten().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let normals_ok = normals.len() == n && normals.iter().flatten().all(|v| v.is_finite());
-    let normals = if normals_ok {
-        normals.to_vec()
-    } else {
-        compute_normals(positions, &indices)
-    };
-    let turn = |p: [f32; 3]| if y_up { [p[0], -p[2], p[1]] } else { p };
-    let vertices = positions
-        .iter()
-        .zip(&normals)
-        .map(|(&p, &nn)| Vertex {
-            position: turn(p),
-            normal: turn(nn),
-        })
-        .collect();
-    Some(CpuMesh::new(name, vertices, indices))
 }
 
 #[cfg(test)]

@@ -1,4 +1,5 @@
-//! Robot descriptions for drawing: loaded once per model, posed by joint vectors.
+//! Robot descriptions for drawing: taken from the robot-model registry (one loading and one
+//! set of path rules for every crate), posed by joint vectors.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -6,10 +7,7 @@ use std::sync::Arc;
 
 use nalgebra::Isometry3;
 use orcestra_plan::RobotModel;
-use orcestra_robot_model::{
-    PackagePath, RobotDescription, builtin_description, catalogue::home_configuration,
-    load_urdf_file, model_info,
-};
+use orcestra_robot_model::{LoadedModel, ModelRegistry, PackagePath, RobotDescription};
 
 use crate::RenderError;
 
@@ -17,36 +15,29 @@ use crate::RenderError;
 #[derive(Debug)]
 pub struct RobotVisualModel {
     /// The kinematic tree with its visuals.
-    pub description: RobotDescription,
+    pub description: Arc<RobotDescription>,
     /// The base link (what `world_from_base` poses) in the URDF root frame. The built-in
     /// arms hang `base_link` off a `world` root by a fixed joint.
     pub root_from_base: Isometry3<f64>,
-    /// Joint vector used when a scene gives none: the catalogue's home pose, else zeros.
+    /// Joint vector used when a scene gives none: the registry's default joints (the
+    /// catalogue's home pose, else zero within limits).
     pub default_joints: Vec<f64>,
 }
 
 impl RobotVisualModel {
-    fn new(model: &RobotModel, description: RobotDescription) -> Result<Self, RenderError> {
-        let home = home_configuration(model);
-        let default_joints = if home.len() == description.dof() {
-            home.to_vec()
-        } else {
-            vec![0.0; description.dof()]
-        };
-        let base_link = model_info(model).map(|i| i.base_link);
-        let root_from_base = match base_link {
-            Some(name) => description
-                .link_pose(&default_joints, name)
-                .map_err(|source| RenderError::Model {
-                    robot: model.to_string(),
-                    source,
-                })?,
-            None => Isometry3::identity(),
-        };
+    fn new(model: &RobotModel, loaded: &LoadedModel) -> Result<Self, RenderError> {
+        let root_from_base = loaded
+            .description
+            .link_poses(&loaded.default_joints)
+            .map(|poses| poses[loaded.base_link])
+            .map_err(|source| RenderError::Model {
+                robot: model.to_string(),
+                source,
+            })?;
         Ok(RobotVisualModel {
-            description,
+            description: loaded.description.clone(),
             root_from_base,
-            default_joints,
+            default_joints: loaded.default_joints.clone(),
         })
     }
 
@@ -71,27 +62,39 @@ impl RobotVisualModel {
     }
 }
 
-/// Loads robot descriptions on first use: the built-ins from the embedded URDFs, custom ones
-/// from their files (relative paths against the scene's folder).
+/// Robot models for drawing, from a [`ModelRegistry`]: the built-ins from the embedded
+/// URDFs, custom ones from their files (relative paths against the scene's folder).
 #[derive(Debug, Default)]
 pub struct ModelCache {
     base_dir: Option<PathBuf>,
-    packages: PackagePath,
+    registry: Registry,
     models: HashMap<RobotModel, Arc<RobotVisualModel>>,
+}
+
+/// The shared registry, or one of the cache's own for an explicit `package://` path.
+#[derive(Debug, Default)]
+enum Registry {
+    #[default]
+    Shared,
+    Own(ModelRegistry),
 }
 
 impl ModelCache {
     /// A cache resolving custom URDF paths against `base_dir` and `package://` through
-    /// `ORCESTRA_PACKAGE_PATH` / `ROS_PACKAGE_PATH`.
+    /// `ORCESTRA_PACKAGE_PATH` / `ROS_PACKAGE_PATH` (the shared registry).
     pub fn new(base_dir: Option<PathBuf>) -> Self {
-        Self::with_packages(base_dir, PackagePath::from_env())
+        ModelCache {
+            base_dir,
+            registry: Registry::Shared,
+            models: HashMap::new(),
+        }
     }
 
     /// A cache with an explicit `package://` search path.
     pub fn with_packages(base_dir: Option<PathBuf>, packages: PackagePath) -> Self {
         ModelCache {
             base_dir,
-            packages,
+            registry: Registry::Own(ModelRegistry::new(packages)),
             models: HashMap::new(),
         }
     }
@@ -106,22 +109,23 @@ impl ModelCache {
         if let Some(m) = self.models.get(model) {
             return Ok(m.clone());
         }
-        let err = |source| RenderError::Model {
-            robot: model.to_string(),
-            source,
+        let registry = match &self.registry {
+            Registry::Shared => ModelRegistry::shared(),
+            Registry::Own(r) => r,
         };
-        let description = match (builtin_description(model), model) {
-            (Some(d), _) => d.map_err(err)?,
-            (None, RobotModel::Custom { urdf, .. }) => {
-                let path = match &self.base_dir {
-                    Some(dir) if Path::new(urdf).is_relative() => dir.join(urdf),
-                    _ => PathBuf::from(urdf),
-                };
-                load_urdf_file(&path, &self.packages).map_err(err)?
-            }
-            (None, other) => return Err(RenderError::UnknownModel(other.to_string())),
-        };
-        let visual = Arc::new(RobotVisualModel::new(model, description)?);
+        let loaded =
+            registry
+                .get(model, self.base_dir.as_deref())
+                .map_err(|source| match source {
+                    orcestra_robot_model::ModelError::UnknownModel(m) => {
+                        RenderError::UnknownModel(m)
+                    }
+                    source => RenderError::Model {
+                        robot: model.to_string(),
+                        source,
+                    },
+                })?;
+        let visual = Arc::new(RobotVisualModel::new(model, &loaded)?);
         self.models.insert(model.clone(), visual.clone());
         Ok(visual)
     }
@@ -130,6 +134,7 @@ impl ModelCache {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use orcestra_robot_model::model_info;
 
     #[test]
     fn builtin_base_is_where_the_scene_puts_it() {

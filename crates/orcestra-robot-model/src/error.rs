@@ -81,6 +81,9 @@ pub enum ModelError {
         /// Comma-separated list of link names.
         known: String,
     },
+    /// A model that is neither a built-in nor a custom URDF the registry can read.
+    #[error("unknown robot model `{0}`")]
+    UnknownModel(String),
     /// A joint name that the description does not have.
     #[error("unknown joint `{0}`")]
     UnknownJoint(String),

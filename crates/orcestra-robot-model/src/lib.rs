@@ -5,17 +5,27 @@
 //! relative mesh paths through a [`PackagePath`], and falls back to primitives (with a
 //! warning) when a mesh file is missing. The four built-in robots are embedded in the binary
 //! (see [`catalogue`]), so the headset needs no file system access to load them.
+//!
+//! [`ModelRegistry`] loads each model once (description, [`CollisionModel`] with the convex
+//! hulls of collision meshes read by [`mesh`], base and tool links, default joints) for
+//! physics, grounding, validation, the renderer and the operator alike.
 
 pub mod catalogue;
+pub mod collision;
 mod error;
 mod load;
+pub mod mesh;
 mod package_path;
+mod registry;
 mod tree;
 
-pub use catalogue::{ModelInfo, builtin_description, model_info};
+pub use catalogue::{ModelInfo, NominalBody, builtin_description, model_info, nominal_body};
+pub use collision::{CollisionGeometry, CollisionModel, CollisionShape, ConvexHull};
 pub use error::ModelError;
 pub use load::{load_urdf_file, parse_urdf_str};
+pub use mesh::{MeshData, MeshError, MeshPart, load_mesh};
 pub use package_path::PackagePath;
+pub use registry::{LoadedModel, ModelRegistry, OffSurface, SURFACE_TOLERANCE_M};
 pub use tree::{
     Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, ModelWarning, Rgba,
     RobotDescription, Shape,

@@ -280,6 +280,7 @@ fn build(
         root_link: 0,
         movable_joints,
         warnings,
+        collision: Default::default(),
     })
 }
 

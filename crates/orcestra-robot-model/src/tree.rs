@@ -201,6 +201,14 @@ pub enum ModelWarning {
         /// The joint.
         joint: String,
     },
+    /// A collision element has no solid in the collision model (an unreadable mesh, a
+    /// degenerate size): nothing collides with it.
+    CollisionLeftOut {
+        /// The link.
+        link: String,
+        /// Why.
+        reason: String,
+    },
 }
 
 impl std::fmt::Display for ModelWarning {
@@ -216,6 +224,9 @@ impl std::fmt::Display for ModelWarning {
                     f,
                     "joint `{joint}`: mimic ignored, loaded as independent joint"
                 )
+            }
+            ModelWarning::CollisionLeftOut { link, reason } => {
+                write!(f, "link `{link}`: collision shape left out ({reason})")
             }
         }
     }
@@ -236,9 +247,20 @@ pub struct RobotDescription {
     pub movable_joints: Vec<JointId>,
     /// What the loader worked around.
     pub warnings: Vec<ModelWarning>,
+    /// The collision model, built on first use (see [`RobotDescription::collision_model`]).
+    pub(crate) collision: std::sync::OnceLock<std::sync::Arc<crate::CollisionModel>>,
 }
 
 impl RobotDescription {
+    /// Every link's collision solids — primitives and the convex hulls of collision meshes —
+    /// built on first use and kept with the description, so a description shared through
+    /// the [`crate::ModelRegistry`] hulls its meshes once for validation, grounding and the
+    /// twin alike.
+    pub fn collision_model(&self) -> &std::sync::Arc<crate::CollisionModel> {
+        self.collision
+            .get_or_init(|| std::sync::Arc::new(crate::CollisionModel::build(self)))
+    }
+
     /// Number of movable joints.
     pub fn dof(&self) -> usize {
         self.movable_joints.len()

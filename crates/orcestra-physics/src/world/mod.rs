@@ -21,11 +21,12 @@
 //! friction is the one that counts for tyres.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use orcestra_kinematics::Chain;
 use orcestra_plan::{Embodiment, LabelledObject, ObjectShape, PlacedRobot, RobotModel, Scene};
-use orcestra_robot_model::{LinkId, PackagePath, RobotDescription};
+use orcestra_robot_model::{LinkId, LoadedModel, ModelRegistry, RobotDescription};
 use rapier3d_f64::prelude::{
     CoefficientCombineRule, ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder,
     RigidBodyHandle,
@@ -72,7 +73,7 @@ pub struct WorldOptions {
     /// Folder that relative custom URDF paths resolve against.
     pub urdf_dir: Option<PathBuf>,
     /// Humanoid joints as impulse joints instead of multibody joints (3× cheaper, but joint
-    /// errors of centimetres at the hand: see `PHYSICS.md`).
+    /// errors of centimetres at the hand: see ARCHITECTURE.md, physics).
     pub humanoid_impulse_joints: bool,
     /// Let a robot that only holds its targets fall asleep once it is still (rapier
     /// sleeping: exact, since nothing acts on it; it wakes on contact and on every command).
@@ -88,7 +89,7 @@ impl Default for WorldOptions {
             floor_friction: 0.9,
             object_friction: 0.6,
             robot_friction: 1.0,
-            surface_tolerance_m: 0.02,
+            surface_tolerance_m: orcestra_robot_model::SURFACE_TOLERANCE_M,
             solver_iterations: 1,
             pgs_iterations: 4,
             gravity_compensation: true,
@@ -105,7 +106,7 @@ pub(crate) struct RobotTwin {
     pub id: String,
     pub model: RobotModel,
     pub embodiment: Embodiment,
-    pub desc: RobotDescription,
+    pub desc: Arc<RobotDescription>,
     pub body: RobotBody,
     pub base_link: LinkId,
     /// `base_link → tool` chain of an arm.

@@ -4,27 +4,19 @@
 
 use super::*;
 
+/// A free body (the mobile base) is put this far above its support and settles onto it, m.
+const MOBILE_SETTLE_M: f64 = 5e-4;
+
 impl TwinWorld {
-    fn load_description(&self, placed: &PlacedRobot) -> Result<RobotDescription, PhysicsError> {
-        let model_err = |source| PhysicsError::Model {
-            robot: placed.id.clone(),
-            source,
-        };
-        match &placed.model {
-            RobotModel::Custom { urdf, .. } => {
-                let mut path = PathBuf::from(urdf);
-                if path.is_relative()
-                    && let Some(dir) = &self.options.urdf_dir
-                {
-                    path = dir.join(path);
-                }
-                orcestra_robot_model::load_urdf_file(&path, &PackagePath::new()).map_err(model_err)
-            }
-            builtin => match orcestra_robot_model::builtin_description(builtin) {
-                Some(r) => r.map_err(model_err),
-                None => Err(invalid(format!("robot `{}`: unknown model", placed.id))),
-            },
-        }
+    /// The robot's model from the shared registry (a relative custom URDF path resolves
+    /// against [`WorldOptions::urdf_dir`]).
+    fn load_model(&self, placed: &PlacedRobot) -> Result<Arc<LoadedModel>, PhysicsError> {
+        ModelRegistry::shared()
+            .get(&placed.model, self.options.urdf_dir.as_deref())
+            .map_err(|source| PhysicsError::Model {
+                robot: placed.id.clone(),
+                source,
+            })
     }
 
     pub(super) fn add_robot(
@@ -38,32 +30,23 @@ impl TwinWorld {
                 placed.id
             )));
         }
-        let desc = self.load_description(placed)?;
+        let loaded = self.load_model(placed)?;
+        let desc = loaded.description.clone();
         let embodiment = placed.model.embodiment();
-        let info = orcestra_robot_model::model_info(&placed.model);
-        let base_name = info.map_or(desc.links[desc.root_link].name.as_str(), |i| i.base_link);
+        let base_link = loaded.base_link;
+        let base_name = loaded.base_link_name().to_owned();
         let model_err = |source| PhysicsError::Model {
             robot: placed.id.clone(),
             source,
         };
-        let base_link = desc.link_id(base_name).map_err(model_err)?;
-        let home = orcestra_robot_model::catalogue::home_configuration(&placed.model);
-        let q = if embodiment != Embodiment::MobileBase
-            && placed.joint_positions.is_empty()
-            && home.len() == desc.dof()
-        {
-            // No joints in the snapshot: the model's home configuration, as the pipeline
-            // assumes when it plans (so the first trajectory point is where the twin is).
-            home.to_vec()
-        } else if placed.joint_positions.is_empty() || embodiment == Embodiment::MobileBase {
-            desc.movable_joint_limits()
-                .iter()
-                .map(|l| {
-                    0.0f64
-                        .clamp(l.lower.min(0.0), l.upper.max(0.0))
-                        .clamp(l.lower, l.upper)
-                })
-                .collect::<Vec<_>>()
+        let q = if embodiment == Embodiment::MobileBase {
+            // The wheels start at zero whatever the snapshot says: they are not a pose.
+            loaded.default_joints.clone()
+        } else if placed.joint_positions.is_empty() {
+            // No joints in the snapshot: the model's default (home) configuration, as the
+            // pipeline assumes when it plans (so the first trajectory point is where the twin
+            // is).
+            loaded.default_joints.clone()
         } else {
             desc.check_joint_limits(&placed.joint_positions)
                 .map_err(|e| invalid(format!("robot `{}`: joint positions: {e}", placed.id)))?;
@@ -71,8 +54,31 @@ impl TwinWorld {
         };
         let root_from_link = desc.link_poses(&q).map_err(model_err)?;
         let mut world_from_root = placed.world_from_base * root_from_link[base_link].inverse();
-        // Support check (and the footprint lift of a mobile base).
-        let lift = self.support_lift(scene, placed, &desc, &world_from_root, &root_from_link)?;
+        // Support check (and the footprint lift of a mobile base): the registry's one rule.
+        let standing = PlacedRobot {
+            joint_positions: q.clone(),
+            ..placed.clone()
+        };
+        let mut lift = loaded
+            .support_lift(scene, &standing, self.options.surface_tolerance_m)
+            .map_err(|off| PhysicsError::BaseOffSurface {
+                robot: placed.id.clone(),
+                x: off.x,
+                y: off.y,
+                lowest_z: off.lowest_z,
+                floor_z: scene.floor.height,
+                surfaces: off
+                    .supports
+                    .iter()
+                    .filter(|s| s.starts_with("surface"))
+                    .map(|s| format!(", {s}"))
+                    .collect(),
+                tolerance: off.tolerance_m,
+            })?;
+        if embodiment == Embodiment::MobileBase {
+            // A free body settles onto its support from a hair above it.
+            lift += MOBILE_SETTLE_M;
+        }
         world_from_root = Translation3::new(0.0, 0.0, lift) * world_from_root;
         let articulation = match embodiment {
             Embodiment::MobileBase => Articulation::FreeRootImpulse,
@@ -103,7 +109,7 @@ impl TwinWorld {
             tracing::warn!(robot = %placed.id, "{w}");
             self.warnings.push(format!("robot `{}`: {w}", placed.id));
         }
-        for w in &desc.warnings {
+        for w in desc.warnings.iter().chain(loaded.collision.warnings()) {
             self.warnings.push(format!("robot `{}`: {w}", placed.id));
         }
         if articulation != Articulation::FreeRootImpulse && self.options.gravity_compensation {
@@ -113,15 +119,12 @@ impl TwinWorld {
                 }
             }
         }
-        let support_parts = support_parts(&desc, &body, &root_from_link, &world_from_root);
-        let tool_chain = match (embodiment, info.and_then(|i| i.tool_link), &placed.model) {
-            (Embodiment::Manipulator, Some(tool), _) => Some(tool.to_owned()),
-            (Embodiment::Manipulator, None, RobotModel::Custom { tip_link, .. }) => {
-                tip_link.clone()
-            }
+        let support_parts = support_parts(&loaded, &body, &root_from_link, &world_from_root);
+        let tool_chain = match embodiment {
+            Embodiment::Manipulator => loaded.tool_link_name(),
             _ => None,
         }
-        .map(|tool| Chain::from_description(&desc, base_name, &tool))
+        .map(|tool| Chain::from_description(&desc, &base_name, tool))
         .transpose()
         .map_err(|source| PhysicsError::Kinematics {
             robot: placed.id.clone(),
@@ -212,77 +215,28 @@ impl TwinWorld {
         out.dedup();
         out
     }
-
-    /// How far to raise the robot so that it stands on its support; error when it stands on
-    /// none.
-    fn support_lift(
-        &self,
-        scene: &Scene,
-        placed: &PlacedRobot,
-        desc: &RobotDescription,
-        world_from_root: &Isometry3<f64>,
-        root_from_link: &[Isometry3<f64>],
-    ) -> Result<f64, PhysicsError> {
-        let Some(lowest) = robot_body::lowest_collision_z(desc, world_from_root, root_from_link)
-        else {
-            return Ok(0.0);
-        };
-        let base = placed.world_from_base.translation.vector;
-        let tol = self.options.surface_tolerance_m;
-        let mut supports = Vec::new();
-        if scene.floor.contains_xy(base.x, base.y) {
-            supports.push(scene.floor.height);
-        }
-        let mut listed = String::new();
-        for s in &scene.surfaces {
-            if s.contains_xy(base.x, base.y) {
-                supports.push(s.height);
-                listed.push_str(&format!(", surface `{}` at z = {:.3} m", s.id, s.height));
-            }
-        }
-        let mobile = placed.model.embodiment() == Embodiment::MobileBase;
-        // A free body settles onto its support from a hair above it.
-        let settle = if mobile { 5e-4 } else { 0.0 };
-        if let Some(h) = supports.iter().find(|&&h| (lowest - h).abs() <= tol) {
-            return Ok(if mobile { h - lowest + settle } else { 0.0 });
-        }
-        if mobile && let Some(h) = supports.iter().find(|&&h| (base.z - h).abs() <= tol) {
-            return Ok(h - lowest + settle);
-        }
-        Err(PhysicsError::BaseOffSurface {
-            robot: placed.id.clone(),
-            x: base.x,
-            y: base.y,
-            lowest_z: lowest,
-            floor_z: scene.floor.height,
-            surfaces: listed,
-            tolerance: tol,
-        })
-    }
 }
 
 /// Parts whose lowest point touches the support at build time (tyres, soles): only these
 /// may touch the floor and tables without it counting as a collision. A fixed root never
 /// generates contacts with static geometry, so it needs no entry.
 fn support_parts(
-    desc: &RobotDescription,
+    loaded: &LoadedModel,
     body: &RobotBody,
     root_from_link: &[Isometry3<f64>],
     world_from_root: &Isometry3<f64>,
 ) -> Vec<usize> {
-    let Some(lowest) = robot_body::lowest_collision_z(desc, world_from_root, root_from_link) else {
+    let world_from_links: Vec<Isometry3<f64>> =
+        root_from_link.iter().map(|p| world_from_root * p).collect();
+    let collision = &loaded.collision;
+    let Some(lowest) = collision.lowest_z(&world_from_links) else {
         return Vec::new();
     };
     let mut out = Vec::new();
     for p in 0..body.parts.len() {
-        let part_low = desc
-            .links
-            .iter()
-            .enumerate()
-            .filter(|(id, _)| body.link_part[*id] == p)
-            .filter_map(|(id, link)| {
-                robot_body::link_lowest_z(link, &(world_from_root * root_from_link[id]))
-            })
+        let part_low = (0..world_from_links.len())
+            .filter(|id| body.link_part[*id] == p)
+            .filter_map(|id| collision.link_lowest_z(id, &world_from_links[id]))
             .reduce(f64::min);
         if part_low.is_some_and(|z| z - lowest < 0.01) {
             out.push(p);

@@ -3,13 +3,13 @@
 //! arm swept against the scene, and balance — the whole-body centre of mass projected on the
 //! floor inside the feet's support polygon with a margin — at every target.
 
-use nalgebra::{Isometry3, Point3};
+use nalgebra::Point3;
 use orcestra_kinematics::humanoid::{G1_ARM_BASE_LINK, g1_arm_from_description, g1_arm_indices};
 use orcestra_kinematics::ik::{IkOptions, IkTarget};
 use orcestra_kinematics::presolve::joint_trajectory_to_start;
 use orcestra_kinematics::reach::reach_check;
 use orcestra_plan::{Hand, JointTrajectory, PlacedRobot, RejectionReason};
-use orcestra_robot_model::{Geometry, RobotDescription};
+use orcestra_robot_model::RobotDescription;
 
 use super::sweep::{self, SweepSpec};
 use crate::preview::Preview;
@@ -261,7 +261,8 @@ fn is_below_any(description: &RobotDescription, mut link: usize, joint_names: &[
 }
 
 /// Signed distance of the projected whole-body centre of mass inside the support polygon
-/// of the feet (positive inside), m.
+/// of the feet (positive inside), m: the kinematics' balance model
+/// ([`orcestra_kinematics::balance`]), the one the twin checks too.
 pub fn balance_margin(
     model: &SceneModel,
     robot: &PlacedRobot,
@@ -272,61 +273,7 @@ pub fn balance_margin(
     let poses = model
         .world_link_poses(robot, &root, q)
         .map_err(|e| e.to_string())?;
-    let (mut mass, mut moment) = (0.0, nalgebra::Vector3::zeros());
-    for (link, pose) in description.links.iter().zip(&poses) {
-        if let Some(inertial) = &link.inertial {
-            mass += inertial.mass;
-            moment += inertial.mass * (pose * inertial.link_from_com).translation.vector;
-        }
-    }
-    if mass <= 0.0 {
-        return Err("the robot has no mass".into());
-    }
-    let com = moment / mass;
-    // Support points: the lowest points of all collision shapes near the lowest height.
-    let mut points: Vec<[f64; 3]> = Vec::new();
-    for (link, pose) in description.links.iter().zip(&poses) {
-        for shape in &link.collisions {
-            points.extend(bottom_corners(
-                &shape.geometry,
-                &(pose * shape.link_from_shape),
-            ));
-        }
-    }
-    let lowest = points.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-    let contact: Vec<[f64; 2]> = points
-        .iter()
-        .filter(|p| p[2] <= lowest + 0.01)
-        .map(|p| [p[0], p[1]])
-        .collect();
-    let hull = orcestra_physics::humanoid::convex_hull(&contact);
-    Ok(orcestra_physics::humanoid::signed_distance_inside(
-        &hull,
-        [com.x, com.y],
-    ))
-}
-
-/// Corners of a shape's bounding box in the world (spheres and cylinders by their boxes).
-fn bottom_corners(geometry: &Geometry, world_from_shape: &Isometry3<f64>) -> Vec<[f64; 3]> {
-    let h = match geometry {
-        Geometry::Box { half_extents } => *half_extents,
-        Geometry::Sphere { radius } => nalgebra::Vector3::repeat(*radius),
-        Geometry::Cylinder { radius, length } => {
-            nalgebra::Vector3::new(*radius, *radius, length / 2.0)
-        }
-        Geometry::Capsule { radius, length } => {
-            nalgebra::Vector3::new(*radius, *radius, length / 2.0 + radius)
-        }
-        Geometry::Mesh { .. } => return Vec::new(),
-    };
-    let mut out = Vec::with_capacity(8);
-    for sx in [-1.0, 1.0] {
-        for sy in [-1.0, 1.0] {
-            for sz in [-1.0, 1.0] {
-                let p = world_from_shape * Point3::new(sx * h.x, sy * h.y, sz * h.z);
-                out.push([p.x, p.y, p.z]);
-            }
-        }
-    }
-    out
+    orcestra_kinematics::balance(description, description.collision_model(), &poses)
+        .map(|b| b.margin_m)
+        .map_err(|e| e.to_string())
 }

@@ -73,14 +73,14 @@ pub fn configuration_collision(
     robot: &PlacedRobot,
     q: &[f64],
 ) -> Result<Option<RejectionReason>, crate::PipelineError> {
-    let description = model
-        .description(&robot.id)
+    let loaded = model
+        .model(&robot.id)
         .ok_or_else(|| crate::PipelineError::NoDescription(robot.id.clone()))?;
+    let description = loaded.description.as_ref();
     description
         .check_joint_vector(q)
         .map_err(|e| crate::PipelineError::InvalidOption(e.to_string()))?;
-    let root = description.links[description.root_link].name.clone();
-    let world_from_links = model.world_link_poses(robot, &root, q)?;
+    let world_from_links = model.world_link_poses(robot, loaded.base_link_name(), q)?;
     let moving = sweep::links_below_first_movable(description);
     let spec = sweep::SweepSpec {
         self_pairs: sweep::self_collision_pairs(description, &model.current_joints(robot), &moving),

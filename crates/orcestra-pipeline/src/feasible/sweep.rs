@@ -1,5 +1,7 @@
 //! Swept collision checks of a robot's links along sampled configurations, against the
-//! scene's colliders and against its own other links.
+//! scene's colliders and against its own other links. The links' solids are the model's
+//! collision model (`RobotDescription::collision_model`: primitives and the convex hulls
+//! of collision meshes), the same geometry grounding casts rays at and the twin collides.
 
 use nalgebra::Isometry3;
 use orcestra_grounding::{ColliderTag, geometries_overlap};
@@ -32,7 +34,7 @@ pub fn links_below_first_movable(description: &RobotDescription) -> Vec<LinkId> 
             }
             false
         })
-        .filter(|&l| !description.links[l].collisions.is_empty())
+        .filter(|&l| description.collision_model().has_shapes(l))
         .collect()
 }
 
@@ -89,8 +91,9 @@ fn links_overlap(
     b: LinkId,
     world_from_b: &Isometry3<f64>,
 ) -> bool {
-    description.links[a].collisions.iter().any(|sa| {
-        description.links[b].collisions.iter().any(|sb| {
+    let collision = description.collision_model();
+    collision.link_shapes(a).iter().any(|sa| {
+        collision.link_shapes(b).iter().any(|sb| {
             geometries_overlap(
                 &sa.geometry,
                 &(world_from_a * sa.link_from_shape),
@@ -127,8 +130,9 @@ pub fn check_configuration(
     spec: &SweepSpec,
     sample: usize,
 ) -> Option<RejectionReason> {
+    let collision = description.collision_model();
     for &link in &spec.moving_links {
-        for shape in &description.links[link].collisions {
+        for shape in collision.link_shapes(link) {
             let world_from_shape = world_from_links[link] * shape.link_from_shape;
             let hit = model.colliders().first_overlap(
                 &shape.geometry,
