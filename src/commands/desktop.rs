@@ -5,16 +5,15 @@ use std::path::PathBuf;
 
 use orcestra_desktop::{DesktopError, DesktopOptions, run_desktop};
 
-use super::teach::default_scene_path;
 use crate::{Failure, Outcome};
 
 /// Arguments of `orcestra desktop`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Scene snapshot (default: assets/scenes/default.json).
+    /// Scene snapshot (default: the embedded default scene, assets/scenes/default.json).
     #[arg(long)]
     pub scene: Option<PathBuf>,
-    /// Perform this script of operator steps (JSON, the desktop_script schema), write the
+    /// Perform this script of operator steps (JSON, the operator_script schema), write the
     /// screenshots it asks for, and exit: 0 when every step worked, 1 otherwise.
     #[arg(long)]
     pub script: Option<PathBuf>,
@@ -31,14 +30,14 @@ pub struct Args {
 /// Runs `orcestra desktop`.
 pub fn run(args: &Args) -> Result<Outcome, Failure> {
     let options = DesktopOptions {
-        scene_path: Some(args.scene.clone().unwrap_or_else(default_scene_path)),
+        scene_path: args.scene.clone(),
         script: args.script.clone(),
         screenshot: args.screenshot.clone(),
         gateway_url: args.gateway.clone(),
     };
     run_desktop(options).map(|()| Outcome::Ok).map_err(|e| {
         let code = match e {
-            DesktopError::Scene(_) | DesktopError::Script { .. } | DesktopError::Gateway(_) => 2,
+            DesktopError::Scene(_) | DesktopError::Script(_) | DesktopError::Gateway(_) => 2,
             _ => 1,
         };
         Failure {

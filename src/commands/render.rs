@@ -8,7 +8,7 @@ use orcestra_pipeline::{Pipeline, PipelineOptions, Placement, Validation};
 use orcestra_plan::{Episode, MetricPlan, RejectionReason, Scene};
 use orcestra_render::{Overlays, RenderError, ViewCamera};
 
-use super::teach::{default_scene_path, load_scene};
+use super::teach::load_scene;
 use crate::{Failure, Outcome, ResultExt, args, bad_input};
 
 /// Arguments of `orcestra render`.
@@ -139,8 +139,7 @@ fn drawn_from(validation: &Validation, scene: &Scene, what: String) -> Drawn {
 /// Runs `orcestra render`.
 pub fn run(args: &Args) -> Result<Outcome, Failure> {
     let camera = args.camera.as_deref().map(parse_camera).transpose()?;
-    let scene_path = args.scene.clone().unwrap_or_else(default_scene_path);
-    let scene = load_scene(Some(&scene_path))?;
+    let scene = load_scene(args.scene.as_ref())?;
     let size = match (&args.size, &camera, &scene.camera) {
         (Some(text), _, _) => parse_size(text)?,
         // The scene's own camera: its picture at its own size.
@@ -187,7 +186,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     };
     let stats = render_overlays_png(
         &drawn.scene,
-        scene_path.parent().map(Path::to_path_buf),
+        args.scene.as_deref().and_then(Path::parent).map(Path::to_path_buf),
         &drawn.overlays,
         camera,
         size,

@@ -5,6 +5,7 @@
 //! `cargo run --release -p orcestra-bench -- physics --json`
 //! `cargo run --release -p orcestra-bench -- grounding --json`
 //! `cargo run --release -p orcestra-bench -- render --json`
+//! `cargo run --release -p orcestra-bench -- jog --json`
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -12,6 +13,7 @@ use clap::{Parser, Subcommand};
 mod gateway;
 mod grounding;
 mod ik;
+mod jog;
 mod physics;
 mod presolve;
 mod render;
@@ -37,6 +39,8 @@ enum Command {
     Gateway(gateway::Args),
     /// CPU time to prepare one frame of the default scene; lavapipe frame time (information).
     Render(render::Args),
+    /// One joint-jog and one TCP-jog step through the operator API on the default scene.
+    Jog(jog::Args),
 }
 
 fn main() -> Result<()> {
@@ -47,5 +51,6 @@ fn main() -> Result<()> {
         Command::Grounding(args) => grounding::run(&args),
         Command::Gateway(args) => gateway::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Jog(args) => jog::run(&args),
     }
 }

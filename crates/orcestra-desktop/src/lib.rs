@@ -3,28 +3,30 @@
 //! physics twin, the language path, episodes — on winit + wgpu + egui, drawn by
 //! `orcestra-render`.
 //!
-//! The workflow itself is [`orcestra_operator::AppState`], shared with the headset: this
-//! crate only turns mouse, keyboard and egui panels into its methods, orbits the camera
-//! ([`orbit`]), runs scripts of operator steps for tests under Xvfb ([`script`]) and
-//! carries language commands to a gateway when one is set ([`language`]).
+//! The workflow itself is [`orcestra_operator::Operator`], shared with the headset: this
+//! crate is a thin shell — the window, mouse and keyboard mapped to operator steps, egui
+//! panels drawn from the operator's view snapshot, the orbit camera ([`orbit`]), and the
+//! HTTP call that carries a pending language command to a gateway ([`language`]). Scripts
+//! (`--script`) are performed by the operator crate's script runner, one step per frame.
 
 mod gfx;
 pub mod language;
 pub mod orbit;
-pub mod script;
 mod ui;
 mod window;
 
 use std::path::PathBuf;
 
-use orcestra_operator::AppState;
+use orcestra_operator::script::{ScriptRunner, load_script};
+use orcestra_operator::{Operator, OperatorError};
 
 /// What the desktop app starts with.
 #[derive(Debug, Clone, Default)]
 pub struct DesktopOptions {
-    /// Scene file (default: `assets/scenes/default.json` of the workspace).
+    /// Scene file (default: the embedded default scene, [`orcestra_plan::default_scene`]).
     pub scene_path: Option<PathBuf>,
-    /// A script of steps to perform (see [`script`]); the app exits when it is done.
+    /// A script of operator steps to perform ([`orcestra_operator::script`]); the app exits
+    /// when it is done.
     pub script: Option<PathBuf>,
     /// Screenshot written when the script is done (or at the first frame without a script).
     pub screenshot: Option<PathBuf>,
@@ -39,19 +41,25 @@ pub enum DesktopError {
     #[error("scene: {0}")]
     Scene(String),
     /// The script file cannot be read or parsed.
-    #[error("script `{path}`: {message}")]
-    Script {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
+    #[error("script")]
+    Script(#[source] Box<OperatorError>),
+    /// A script step was refused.
+    #[error("script step {step} {what} refused")]
+    ScriptStep {
+        /// 1-based step number.
+        step: usize,
+        /// The step.
+        what: String,
+        /// Why.
+        #[source]
+        error: Box<OperatorError>,
     },
-    /// A script step failed, or the app reached an error state.
+    /// The app reached an error state.
     #[error("script failed: {0}")]
     ScriptFailed(String),
     /// The pipeline session or the twin cannot be set up.
-    #[error("session: {0}")]
-    Session(String),
+    #[error("session")]
+    Session(#[source] Box<OperatorError>),
     /// No window (no display: set DISPLAY, e.g. under `Xvfb :99`).
     #[error(
         "window: {0} (is DISPLAY set? under Xvfb: `Xvfb :99 -screen 0 1280x800x24 -nolisten tcp &` and DISPLAY=:99)"
@@ -65,35 +73,33 @@ pub enum DesktopError {
     Gpu(String),
 }
 
-/// The default scene file of the workspace.
-pub fn default_scene_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.json")
-}
-
 /// Opens the desktop window and runs until it is closed (or the script is done).
 pub fn run_desktop(options: DesktopOptions) -> Result<(), DesktopError> {
-    let scene_path = options
-        .scene_path
-        .clone()
-        .unwrap_or_else(default_scene_path);
-    let scene = orcestra_plan::io::load_scene(&scene_path)
-        .map_err(|e| DesktopError::Scene(e.to_string()))?;
-    let mut state = AppState::new(scene, scene_path.parent().map(PathBuf::from))
-        .map_err(DesktopError::Session)?;
+    let (scene, scene_dir) = match &options.scene_path {
+        Some(path) => (
+            orcestra_plan::io::load_scene(path).map_err(|e| DesktopError::Scene(e.to_string()))?,
+            path.parent().map(PathBuf::from),
+        ),
+        None => (orcestra_plan::default_scene(), None),
+    };
+    let mut operator =
+        Operator::new(scene, scene_dir).map_err(|e| DesktopError::Session(Box::new(e)))?;
     if let Some(url) = &options.gateway_url {
         language::check_gateway_url(url).map_err(DesktopError::Gateway)?;
     }
-    state.gateway_url = options.gateway_url.clone();
+    operator.set_gateway(options.gateway_url.clone());
     let script = match &options.script {
         Some(path) => {
-            state.fast_playback = true;
-            Some(script::ScriptRunner::new(script::load_script(path)?))
+            operator.set_fast_playback(true);
+            Some(ScriptRunner::new(
+                load_script(path).map_err(|e| DesktopError::Script(Box::new(e)))?,
+            ))
         }
         None => None,
     };
     let event_loop =
         winit::event_loop::EventLoop::new().map_err(|e| DesktopError::Window(e.to_string()))?;
-    let mut app = window::App::new(state, script, options.screenshot.clone());
+    let mut app = window::App::new(operator, script, options.screenshot.clone());
     event_loop
         .run_app(&mut app)
         .map_err(|e| DesktopError::Window(e.to_string()))?;

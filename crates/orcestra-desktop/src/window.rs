@@ -1,8 +1,10 @@
-//! The winit application: events → camera, tools and egui; one frame per redraw.
+//! The winit application: events → camera, click tools and egui → operator steps; one
+//! frame per redraw.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use nalgebra::Point3;
 use orcestra_render::{DrawList, SceneDrawer};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -11,14 +13,14 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 use orcestra_operator::picking::{point_at_depth, support_hit};
-use orcestra_operator::{AppState, Level, Tool};
+use orcestra_operator::script::{ScriptEvent, ScriptRunner};
+use orcestra_operator::{Level, Operator, OperatorStep, OperatorView, StepOutcome};
 
 use crate::DesktopError;
 use crate::gfx::{EguiFrame, Gfx};
 use crate::language::GatewayJob;
 use crate::orbit::OrbitCamera;
-use crate::script::{ScriptAction, ScriptRunner};
-use crate::ui::UiScratch;
+use crate::ui::{ClickTool, UiScratch};
 
 #[derive(Debug, Default)]
 struct Mouse {
@@ -31,9 +33,13 @@ struct Mouse {
     ctrl: bool,
 }
 
-/// The application driven by winit.
+/// Frames drawn before a script's first step (the window shows itself first).
+const SCRIPT_WARMUP_FRAMES: u32 = 3;
+
+/// The application driven by winit: a thin shell over the [`Operator`].
 pub struct App {
-    state: AppState,
+    operator: Operator,
+    view: OperatorView,
     drawer: SceneDrawer,
     camera: OrbitCamera,
     window: Option<Arc<Window>>,
@@ -43,6 +49,7 @@ pub struct App {
     scratch: UiScratch,
     mouse: Mouse,
     script: Option<ScriptRunner>,
+    frames: u32,
     screenshot: Option<PathBuf>,
     gateway_job: Option<GatewayJob>,
     /// How the run ended (an error ends the event loop).
@@ -50,11 +57,17 @@ pub struct App {
 }
 
 impl App {
-    /// An app over a state; `script` drives it when given, `screenshot` is written at exit.
-    pub fn new(state: AppState, script: Option<ScriptRunner>, screenshot: Option<PathBuf>) -> App {
-        let drawer = SceneDrawer::new(state.scene_dir.clone());
+    /// An app over an operator; `script` drives it when given, `screenshot` is written at
+    /// exit.
+    pub fn new(
+        operator: Operator,
+        script: Option<ScriptRunner>,
+        screenshot: Option<PathBuf>,
+    ) -> App {
+        let drawer = SceneDrawer::new(operator.scene_dir().map(PathBuf::from));
         App {
-            state,
+            view: operator.view(),
+            operator,
             drawer,
             camera: OrbitCamera::default(),
             window: None,
@@ -64,6 +77,7 @@ impl App {
             scratch: UiScratch::default(),
             mouse: Mouse::default(),
             script,
+            frames: 0,
             screenshot,
             gateway_job: None,
             outcome: Ok(()),
@@ -80,91 +94,122 @@ impl App {
         self.gfx.as_ref().map_or((1, 1), Gfx::size)
     }
 
+    /// Performs a step the operator clicked; a refusal becomes a status line. The click
+    /// tool follows placement.
+    fn step(&mut self, step: OperatorStep) -> Option<StepOutcome> {
+        match self.operator.apply(step) {
+            Ok(outcome) => {
+                self.tool_follows(&outcome);
+                self.view = self.operator.view();
+                Some(outcome)
+            }
+            Err(e) => {
+                self.operator.say(Level::Warn, e.chain());
+                self.view = self.operator.view();
+                None
+            }
+        }
+    }
+
+    fn tool_follows(&mut self, outcome: &StepOutcome) {
+        match outcome {
+            StepOutcome::PlacementStarted(_) => self.scratch.tool = ClickTool::Place,
+            StepOutcome::Placed { .. } | StepOutcome::PlacementCancelled => {
+                self.scratch.tool = ClickTool::Navigate;
+            }
+            _ => {}
+        }
+    }
+
     fn click(&mut self, x: f64, y: f64) {
         let size = self.size();
         let Some((origin, dir)) = self.camera.view().pixel_ray([x, y], size) else {
             return;
         };
-        match self.state.tool {
-            Tool::Place => {
+        match self.scratch.tool {
+            ClickTool::Place => {
                 // The ghost goes where the click lands (not where the last hover was).
-                let Some(hit) = support_hit(&self.state.scene, &origin, &dir) else {
-                    self.state.say(
+                let Some(hit) = support_hit(&self.view.scene, &origin, &dir) else {
+                    self.operator.say(
                         Level::Warn,
                         "click on the floor or a table to place the robot",
                     );
                     return;
                 };
-                let yaw = self.state.placement.as_ref().map_or(0.0, |p| p.yaw);
-                self.state.update_placement(hit.point.x, hit.point.y, yaw);
-                let r = self.state.confirm_placement().map(|_| ());
-                if let Err(e) = r {
-                    self.state.say(Level::Warn, e);
-                }
-            }
-            Tool::Teach => {
-                let scout = self
-                    .state
-                    .selected_robot()
-                    .is_some_and(|r| r.model.embodiment() == orcestra_plan::Embodiment::MobileBase);
-                let point = if scout {
-                    support_hit(&self.state.scene, &origin, &dir).map(|h| h.point)
-                } else {
-                    Some(point_at_depth(&origin, &dir, self.state.teach_depth))
-                };
-                if let Some(p) = point
-                    && let Err(e) = self.state.add_waypoint(p)
+                let yaw = self.view.placement.as_ref().map_or(0.0, |p| p.yaw);
+                let (x, y) = (hit.point.x, hit.point.y);
+                if self
+                    .step(OperatorStep::AimPlacement { x, y, yaw })
+                    .is_some()
                 {
-                    self.state.say(Level::Warn, e);
+                    self.step(OperatorStep::ConfirmPlacement);
                 }
             }
-            Tool::Navigate => {}
+            ClickTool::Teach => {
+                let base = self.view.selected.as_ref().is_some_and(|s| {
+                    s.robot.model.embodiment() == orcestra_plan::Embodiment::MobileBase
+                });
+                let point = if base {
+                    support_hit(&self.view.scene, &origin, &dir).map(|h| h.point)
+                } else {
+                    Some(point_at_depth(&origin, &dir, self.scratch.teach_depth))
+                };
+                if let Some(p) = point {
+                    self.step(OperatorStep::AddWaypoint([p.x, p.y, p.z]));
+                }
+            }
+            ClickTool::Navigate => {}
         }
     }
 
     fn hover(&mut self, x: f64, y: f64) {
-        if self.state.tool != Tool::Place {
+        if self.scratch.tool != ClickTool::Place || self.view.placement.is_none() {
             return;
         }
         let size = self.size();
         let Some((origin, dir)) = self.camera.view().pixel_ray([x, y], size) else {
             return;
         };
-        if let Some(hit) = support_hit(&self.state.scene, &origin, &dir) {
-            let yaw = self.state.placement.as_ref().map_or(0.0, |p| p.yaw);
-            self.state.update_placement(hit.point.x, hit.point.y, yaw);
+        if let Some(hit) = support_hit(&self.view.scene, &origin, &dir) {
+            let yaw = self.view.placement.as_ref().map_or(0.0, |p| p.yaw);
+            self.step(OperatorStep::AimPlacement {
+                x: hit.point.x,
+                y: hit.point.y,
+                yaw,
+            });
         }
     }
 
-    /// Sends a pending language command to the gateway (the current view without overlays,
-    /// the scene with that view's camera), or hands a finished request's answer over.
+    /// The camera moved: boxes over the image sent with the last command no longer apply.
+    fn view_moved(&mut self) {
+        if !self.view.overlays.image_boxes.is_empty() {
+            self.step(OperatorStep::ViewMoved);
+        }
+    }
+
+    /// Sends the pending language command to the gateway (the current view without
+    /// overlays, the scene with that view's camera), or hands a finished request's answer
+    /// to the operator.
     fn drive_gateway(&mut self) {
         if let Some(job) = &self.gateway_job {
             let Some(result) = job.poll() else { return };
             let job = self.gateway_job.take().expect("a job is running");
-            match result {
-                Ok(response) => {
-                    if let Err(e) =
-                        self.state
-                            .accept_response(&job.command, &response, Some(job.camera))
-                    {
-                        self.state.say(Level::Warn, e);
-                    }
-                }
-                Err(e) => self.state.command_failed(&e),
-            }
+            self.step(match result {
+                Ok(response) => OperatorStep::AcceptResponse {
+                    command: job.command,
+                    response: Box::new(response),
+                    camera: Some(Box::new(job.camera)),
+                },
+                Err(e) => OperatorStep::GatewayFailed(e),
+            });
             return;
         }
-        let (Some(command), Some(url)) = (
-            self.state.pending_command.clone(),
-            self.state.gateway_url.clone(),
-        ) else {
+        if self.view.pending_command.is_none() || self.gfx.is_none() {
             return;
-        };
-        let Some(gfx) = self.gfx.as_mut() else { return };
+        }
         // The size the gateway sends to the VLM (sides multiples of 32 within its pixel
         // budget): rendered at that size, the view goes through without resampling.
-        let (w, h) = gfx.size();
+        let (w, h) = self.size();
         let size = orcestra_gateway_client::target_size(
             w,
             h,
@@ -173,16 +218,22 @@ impl App {
         let view = self.camera.view();
         let camera = match view.to_scene_camera(size) {
             Ok(c) => c,
-            Err(e) => return self.state.command_failed(&format!("camera: {e}")),
+            Err(e) => {
+                self.step(OperatorStep::GatewayFailed(format!("camera: {e}")));
+                return;
+            }
         };
-        let scene = self.state.drawn_scene().into_owned();
+        let Some(request) = self.operator.take_gateway_request(camera) else {
+            return;
+        };
+        let Some(gfx) = self.gfx.as_mut() else { return };
         let image = view
             .frame(size)
             .map_err(|e| e.to_string())
             .and_then(|frame| {
                 let draw = self
                     .drawer
-                    .draw_list(&scene, &self.state.robot_states(), &Default::default())
+                    .draw_list(&request.scene, &self.view.robot_states, &Default::default())
                     .map_err(|e| e.to_string())?;
                 gfx.view_image(&frame, &draw, size)
                     .map_err(|e| e.to_string())
@@ -190,66 +241,114 @@ impl App {
             .and_then(|img| img.encode_png());
         match image {
             Ok(png) => {
-                tracing::info!(%url, %command, bytes = png.len(), "language command sent to the gateway");
-                self.gateway_job = Some(GatewayJob::spawn(&url, &command, scene, camera, png));
+                tracing::info!(url = %request.url, command = %request.command, bytes = png.len(), "language command sent to the gateway");
+                self.gateway_job = Some(GatewayJob::spawn(
+                    &request.url,
+                    &request.command,
+                    request.scene,
+                    request.camera,
+                    png,
+                ));
             }
-            Err(e) => self
-                .state
-                .command_failed(&format!("rendering the view: {e}")),
+            Err(e) => {
+                self.step(OperatorStep::GatewayFailed(format!(
+                    "rendering the view: {e}"
+                )));
+            }
+        }
+    }
+
+    /// Advances the script by a step; `Some(path)` asks for a screenshot this frame, `Err`
+    /// ends the run.
+    fn drive_script(&mut self, event_loop: &ActiveEventLoop) -> Result<Option<PathBuf>, ()> {
+        let Some(script) = self.script.as_mut() else {
+            return Ok(None);
+        };
+        if self.frames < SCRIPT_WARMUP_FRAMES {
+            return Ok(None);
+        }
+        match script.advance(&mut self.operator) {
+            ScriptEvent::Waiting => Ok(None),
+            ScriptEvent::Performed {
+                index,
+                step,
+                result,
+            } => match *result {
+                Ok(StepOutcome::CameraRequested { eye, target }) => {
+                    self.camera = OrbitCamera::looking(Point3::from(eye), Point3::from(target));
+                    Ok(None)
+                }
+                Ok(StepOutcome::ScreenshotRequested(path)) => Ok(Some(path)),
+                Ok(outcome) => {
+                    self.tool_follows(&outcome);
+                    Ok(None)
+                }
+                Err(error) => {
+                    let e = DesktopError::ScriptStep {
+                        step: index + 1,
+                        what: format!("{step:?}"),
+                        error: Box::new(error),
+                    };
+                    self.fail(event_loop, e);
+                    Err(())
+                }
+            },
+            ScriptEvent::Done => {
+                self.script = None;
+                let view = self.operator.view();
+                if let Some(e) = view.errors().first() {
+                    let e = DesktopError::ScriptFailed(format!("error state: {e}"));
+                    self.fail(event_loop, e);
+                    return Err(());
+                }
+                match self.screenshot.take() {
+                    Some(p) => Ok(Some(p)),
+                    None => {
+                        event_loop.exit();
+                        Ok(None)
+                    }
+                }
+            }
         }
     }
 
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
-        self.state.poll_execution();
+        self.frames = self.frames.saturating_add(1);
+        self.operator.poll();
+        self.view = self.operator.view();
         self.drive_gateway();
-        let mut shot = None;
-        if let Some(script) = self.script.as_mut() {
-            match script.advance(&mut self.state, &mut self.camera) {
-                ScriptAction::Continue => {}
-                ScriptAction::Screenshot(p) => shot = Some(p),
-                ScriptAction::Done => {
-                    self.script = None;
-                    if let Some(p) = self.screenshot.take() {
-                        shot = Some(p);
-                    }
-                    if let Some(e) = self.state.errors().first() {
-                        let e = DesktopError::ScriptFailed(format!("error state: {e}"));
-                        self.fail(event_loop, e);
-                        return;
-                    }
-                    if shot.is_none() {
-                        event_loop.exit();
-                    }
-                }
-                ScriptAction::Failed(e) => {
-                    self.fail(event_loop, DesktopError::ScriptFailed(e));
-                    return;
-                }
-            }
-        }
+        let Ok(shot) = self.drive_script(event_loop) else {
+            return;
+        };
+        self.view = self.operator.view();
         let (Some(window), Some(egui_state)) = (self.window.clone(), self.egui_state.as_mut())
         else {
             return;
         };
         let size = self.gfx.as_ref().map_or((1, 1), Gfx::size);
         let camera = self.camera.view();
-        let scene = self.state.drawn_scene().into_owned();
-        let states = self.state.robot_states();
-        let overlays = self.state.overlays();
-        let draw = match self.drawer.draw_list(&scene, &states, &overlays) {
+        let draw = match self.drawer.draw_list(
+            &self.view.scene,
+            &self.view.robot_states,
+            &self.view.overlays,
+        ) {
             Ok(d) => d,
             Err(e) => {
-                self.state.say(Level::Error, format!("drawing: {e}"));
+                self.operator.say(Level::Error, format!("drawing: {e}"));
                 DrawList::default()
             }
         };
         let raw = egui_state.take_egui_input(&window);
         let ppp = self.egui_ctx.pixels_per_point();
-        let (state, scratch) = (&mut self.state, &mut self.scratch);
+        let (view, scratch) = (&self.view, &mut self.scratch);
+        let mut steps = Vec::new();
         let out = self.egui_ctx.run_ui(raw, |ui| {
-            crate::ui::draw(ui, state, scratch, &draw, &camera, size, ppp)
+            steps = crate::ui::draw(ui, view, scratch, &draw, &camera, size, ppp);
         });
         egui_state.handle_platform_output(&window, out.platform_output);
+        for step in steps {
+            self.step(step);
+        }
         let mut egui = EguiFrame {
             jobs: self.egui_ctx.tessellate(out.shapes, out.pixels_per_point),
             textures: out.textures_delta,
@@ -260,7 +359,7 @@ impl App {
             Err(e) => {
                 // Never skip a frame (egui's texture uploads would be lost with it): back to
                 // the default view, and say why.
-                self.state.say(Level::Warn, format!("camera reset: {e}"));
+                self.operator.say(Level::Warn, format!("camera reset: {e}"));
                 self.camera = OrbitCamera::default();
                 match self.camera.view().frame(size) {
                     Ok(v) => v,
@@ -307,7 +406,7 @@ impl ApplicationHandler for App {
             Ok(g) => g,
             Err(e) => return self.fail(event_loop, e),
         };
-        self.state
+        self.operator
             .say(Level::Info, format!("GPU: {}", gfx.adapter()));
         let egui_state = egui_winit::State::new(
             self.egui_ctx.clone(),
@@ -351,10 +450,10 @@ impl ApplicationHandler for App {
                     if self.mouse.right || (self.mouse.left && self.mouse.shift) {
                         self.camera.pan(dx, dy, h);
                         // Image-space boxes belong to the view that was sent.
-                        self.state.image_boxes.clear();
-                    } else if self.mouse.left && self.state.tool != Tool::Place {
+                        self.view_moved();
+                    } else if self.mouse.left && self.scratch.tool != ClickTool::Place {
                         self.camera.orbit(dx, dy);
-                        self.state.image_boxes.clear();
+                        self.view_moved();
                     }
                     if let Some((sx, sy)) = self.mouse.press_at
                         && (x - sx).hypot(y - sy) > 4.0
@@ -398,12 +497,12 @@ impl ApplicationHandler for App {
                     MouseScrollDelta::LineDelta(_, y) => f64::from(y),
                     MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
                 };
-                if self.state.tool == Tool::Teach && !self.mouse.ctrl {
-                    self.state.teach_depth =
-                        (self.state.teach_depth * 1.06f64.powf(steps)).clamp(0.2, 8.0);
+                if self.scratch.tool == ClickTool::Teach && !self.mouse.ctrl {
+                    self.scratch.teach_depth =
+                        (self.scratch.teach_depth * 1.06f64.powf(steps)).clamp(0.2, 8.0);
                 } else {
                     self.camera.zoom(steps);
-                    self.state.image_boxes.clear();
+                    self.view_moved();
                 }
             }
             WindowEvent::KeyboardInput { event, .. }
@@ -411,14 +510,19 @@ impl ApplicationHandler for App {
             {
                 match event.logical_key {
                     Key::Named(NamedKey::Escape) => {
-                        self.state.cancel_placement();
-                        self.state.tool = Tool::Navigate;
+                        if self.view.placement.is_some() {
+                            self.step(OperatorStep::CancelPlacement);
+                        }
+                        self.scratch.tool = ClickTool::Navigate;
                     }
                     Key::Character(ref c) if c == "q" || c == "e" => {
-                        if let Some(p) = self.state.placement.clone() {
+                        if let Some(p) = self.view.placement.clone() {
                             let d = if c == "q" { 0.1 } else { -0.1 };
-                            self.state
-                                .update_placement(p.position[0], p.position[1], p.yaw + d);
+                            self.step(OperatorStep::AimPlacement {
+                                x: p.position[0],
+                                y: p.position[1],
+                                yaw: p.yaw + d,
+                            });
                         }
                     }
                     _ => {}

@@ -1,15 +1,45 @@
 //! The language path in the operator workflow: a command (typed or spoken) becomes the
-//! response `R`, from the embedded interpreter or from a gateway the front end asks; the
-//! pipeline grounds and validates it, and the groundings, the image-space boxes and the plan
-//! are shown as an editable preview before Confirm.
+//! response `R`, from the embedded interpreter or from a gateway; the pipeline grounds and
+//! validates it, and the groundings, the image-space boxes and the plan are shown as an
+//! editable preview before Confirm.
+//!
+//! The gateway protocol, for any front end: with a gateway set, a command becomes *pending*
+//! ([`crate::StepOutcome::CommandPending`]). The front end takes it once with
+//! [`Operator::take_gateway_request`] — the command, the gateway URL and the scene with the
+//! camera of the view it renders —, sends that view, the scene and the command (the HTTP
+//! call is the front end's), and answers with [`orcestra_plan::OperatorStep::AcceptResponse`]
+//! or [`orcestra_plan::OperatorStep::GatewayFailed`]. One command is pending at a time.
 
 use nalgebra::Point3;
 use orcestra_pipeline::Proposal;
-use orcestra_plan::{Camera, ImageCoordinates, ImageRef, VlmResponse};
+use orcestra_plan::{Camera, ImageRef, Scene, VlmResponse};
 use orcestra_render::overlays::palette;
 use orcestra_render::{GroundingMarker, OverlayBox, srgb};
 
-use crate::state::{AppState, Level};
+use crate::apply::StepOutcome;
+use crate::error::OperatorError;
+use crate::state::{Level, Operator};
+
+/// A command waiting for the gateway's answer.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PendingCommand {
+    pub(crate) command: String,
+    /// The front end took the request and is sending it.
+    pub(crate) sent: bool,
+}
+
+/// What a front end sends to the gateway for the pending command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GatewayRequest {
+    /// The gateway's URL.
+    pub url: String,
+    /// The command.
+    pub command: String,
+    /// The scene as drawn, its camera the view's (R's pixels ground along that camera's rays).
+    pub scene: Scene,
+    /// The camera of the view the front end renders and sends.
+    pub camera: Camera,
+}
 
 /// The response's groundings as boxes over the image they were found in (fractions of the
 /// image; a point becomes a small square), for the 2-D overlay.
@@ -23,10 +53,8 @@ pub fn image_boxes(response: &VlmResponse, camera: &Camera) -> Vec<OverlayBox> {
         .groundings
         .iter()
         .filter_map(|g| {
-            let (sx, sy) = match g.coordinates {
-                ImageCoordinates::Normalized1000 => (1000.0, 1000.0),
-                ImageCoordinates::Pixels => (w, h),
-            };
+            let [sx, sy] = orcestra_plan::image::sides(g.coordinates, Some(camera.image_size))
+                .unwrap_or([w, h]);
             let [x1, y1, x2, y2] = match g.image_ref {
                 ImageRef::Bbox(b) => b,
                 ImageRef::Point([x, y]) => {
@@ -49,57 +77,70 @@ pub fn image_boxes(response: &VlmResponse, camera: &Camera) -> Vec<OverlayBox> {
         .collect()
 }
 
-impl AppState {
-    /// The language path: the embedded interpreter turns `text` into a response, the pipeline
-    /// grounds and validates it; the groundings and the plan are shown for editing before
-    /// Confirm.
-    pub fn run_command(&mut self, text: &str) -> Result<(), String> {
+impl Operator {
+    /// A command: with a gateway set it becomes pending (see the module doc); without one
+    /// the embedded interpreter answers at once and the plan is validated.
+    pub(crate) fn command(&mut self, text: &str) -> Result<StepOutcome, OperatorError> {
         self.ensure_idle()?;
-        self.cancel();
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let (_, proposal) = pipeline
-            .propose_command(text)
-            .map_err(|e| format!("command not understood: {e}"))?;
-        self.show_language_proposal(text, proposal);
-        Ok(())
-    }
-
-    /// The language path as the command box uses it: with a gateway URL set, the command
-    /// becomes [`Self::pending_command`] (the front end sends the view, the scene and the
-    /// command and answers with [`Self::accept_response`] or [`Self::command_failed`]);
-    /// without one the embedded interpreter answers at once ([`Self::run_command`]).
-    pub fn request_command(&mut self, text: &str) -> Result<(), String> {
-        let Some(url) = self.gateway_url.clone() else {
-            return self.run_command(text);
-        };
-        self.ensure_idle()?;
-        if let Some(p) = &self.pending_command {
-            return Err(format!("still waiting for the gateway on \"{p}\""));
+        if let Some(p) = &self.pending {
+            return Err(OperatorError::GatewayPending(p.command.clone()));
         }
-        self.cancel();
-        self.pending_command = Some(text.to_owned());
-        self.say(
-            Level::Info,
-            format!("\"{text}\": asking the gateway at {url}"),
-        );
-        Ok(())
+        self.drop_plan();
+        if let Some(url) = self.gateway_url.clone() {
+            self.pending = Some(PendingCommand {
+                command: text.to_owned(),
+                sent: false,
+            });
+            self.say(
+                Level::Info,
+                format!("\"{text}\": asking the gateway at {url}"),
+            );
+            return Ok(StepOutcome::CommandPending {
+                command: text.to_owned(),
+            });
+        }
+        let (_, proposal) = self
+            .pipeline_mut()?
+            .propose_command(text)
+            .map_err(OperatorError::NotUnderstood)?;
+        self.show_language_proposal(text, proposal)
     }
 
-    /// The language path with a response `R` from elsewhere (a gateway's VLM, fetched by the
-    /// front end off the UI thread): grounded, validated and shown like [`Self::run_command`].
-    /// `camera` is the camera of the image that was sent: it replaces the scene's camera so
-    /// that R's pixel coordinates ground along that camera's rays.
-    pub fn accept_response(
+    /// The pending command's request, once: the front end renders the view of `camera`,
+    /// sends it with the returned scene and command, and answers with the gateway's
+    /// response. `None` when nothing is pending, the request was taken already, or no
+    /// gateway is set.
+    pub fn take_gateway_request(&mut self, camera: Camera) -> Option<GatewayRequest> {
+        let url = self.gateway_url.clone()?;
+        let pending = self.pending.as_mut().filter(|p| !p.sent)?;
+        pending.sent = true;
+        let command = pending.command.clone();
+        let mut scene = self.drawn_scene().into_owned();
+        scene.camera = Some(camera.clone());
+        Some(GatewayRequest {
+            url,
+            command,
+            scene,
+            camera,
+        })
+    }
+
+    /// The language path with a response `R` from elsewhere (a gateway's VLM): grounded,
+    /// validated and shown like an interpreted command. `camera` is the camera of the image
+    /// that was sent: it replaces the scene's camera so that R's pixel coordinates ground
+    /// along that camera's rays, and the groundings are boxed over that image.
+    pub(crate) fn accept_response(
         &mut self,
         text: &str,
-        response: &orcestra_plan::VlmResponse,
-        camera: Option<orcestra_plan::Camera>,
-    ) -> Result<(), String> {
-        self.pending_command = None;
+        response: &VlmResponse,
+        camera: Option<Camera>,
+    ) -> Result<StepOutcome, OperatorError> {
+        self.pending = None;
         self.ensure_idle()?;
-        self.cancel();
+        self.drop_plan();
+        let mut boxes = Vec::new();
         if let Some(camera) = camera {
-            self.image_boxes = image_boxes(response, &camera);
+            boxes = image_boxes(response, &camera);
             self.scene.camera = Some(camera);
             self.rebuild_pipeline()?;
         }
@@ -110,25 +151,28 @@ impl AppState {
                 response.diagnostics.source, response.diagnostics.model
             ),
         );
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let proposal = pipeline.propose_response(text, response);
-        let boxes = std::mem::take(&mut self.image_boxes);
-        self.show_language_proposal(text, proposal);
+        let proposal = self.pipeline_mut()?.propose_response(text, response);
+        let outcome = self.show_language_proposal(text, proposal)?;
         self.image_boxes = boxes;
-        Ok(())
+        Ok(outcome)
     }
 
     /// The gateway could not answer the pending command: nothing is proposed, the reason is
-    /// shown.
-    pub fn command_failed(&mut self, error: &str) {
-        let text = self.pending_command.take().unwrap_or_default();
+    /// shown as an error.
+    pub(crate) fn gateway_failed(&mut self, why: &str) -> StepOutcome {
+        let command = self.pending.take().map(|p| p.command).unwrap_or_default();
         self.say(
             Level::Error,
-            format!("\"{text}\": the gateway failed: {error}"),
+            format!("\"{command}\": the gateway failed: {why}"),
         );
+        StepOutcome::CommandFailed { command }
     }
 
-    fn show_language_proposal(&mut self, text: &str, proposal: Proposal) {
+    fn show_language_proposal(
+        &mut self,
+        text: &str,
+        proposal: Proposal,
+    ) -> Result<StepOutcome, OperatorError> {
         self.image_boxes.clear();
         self.groundings = proposal
             .language()
@@ -158,6 +202,6 @@ impl AppState {
                 self.waypoints.len()
             ),
         );
-        self.validate(proposal);
+        self.validate(proposal)
     }
 }

@@ -3,6 +3,8 @@
 use nalgebra::{Point3, Unit, Vector3};
 use orcestra_plan::Scene;
 
+use crate::error::PlacementProblem;
+
 /// Where a ray lands on something a robot can stand on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SupportHit {
@@ -51,13 +53,18 @@ pub fn support_hit(
     })
 }
 
-/// Where the robot with base at `(x, y)` would stand, or why it cannot.
-pub fn placement_problem(scene: &Scene, x: f64, y: f64, ignore: Option<&str>) -> Option<String> {
+/// Why the robot with base at `(x, y)` could not stand there (`None`: it can).
+pub fn placement_problem(
+    scene: &Scene,
+    x: f64,
+    y: f64,
+    ignore: Option<&str>,
+) -> Option<PlacementProblem> {
     if !(x.is_finite() && y.is_finite()) {
-        return Some("position is not finite".into());
+        return Some(PlacementProblem::NotFinite);
     }
     if !scene.floor.contains_xy(x, y) {
-        return Some("outside the floor".into());
+        return Some(PlacementProblem::OutsideFloor);
     }
     for r in &scene.robots {
         if Some(r.id.as_str()) == ignore {
@@ -65,14 +72,14 @@ pub fn placement_problem(scene: &Scene, x: f64, y: f64, ignore: Option<&str>) ->
         }
         let p = r.world_from_base.translation.vector;
         if (p.x - x).hypot(p.y - y) < 0.35 {
-            return Some(format!("too close to robot `{}`", r.id));
+            return Some(PlacementProblem::NearRobot(r.id.clone()));
         }
     }
     for o in &scene.objects {
         let p = o.world_from_object.translation.vector;
         let [hx, hy, _] = o.shape.half_extents();
         if (p.x - x).hypot(p.y - y) < 0.08 + hx.hypot(hy) {
-            return Some(format!("on top of `{}`", o.label));
+            return Some(PlacementProblem::OnObject(o.label.clone()));
         }
     }
     None
@@ -106,6 +113,9 @@ mod tests {
         assert_eq!(hit.surface, None);
         let up = Unit::new_normalize(Vector3::new(0.0, 0.0, 1.0));
         assert!(support_hit(&scene, &Point3::new(1.0, 1.0, 2.0), &up).is_none());
-        assert!(placement_problem(&scene, 9.0, 0.0, None).is_some());
+        assert_eq!(
+            placement_problem(&scene, 9.0, 0.0, None),
+            Some(PlacementProblem::OutsideFloor)
+        );
     }
 }

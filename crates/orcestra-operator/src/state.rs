@@ -1,33 +1,33 @@
-//! The desktop's state and the operator actions on it, independent of the window (the UI and
-//! the script runner call the same methods). Every plan goes through
-//! [`orcestra_pipeline::Pipeline`]; placement and joint jogging edit the scene snapshot.
+//! The operator's state and the actions on the scene itself: selection and placement. Every
+//! field is private: front ends read [`crate::OperatorView`] snapshots and change the state
+//! only through [`Operator::apply`](crate::Operator::apply).
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use orcestra_pipeline::TwinWorld;
-use orcestra_pipeline::{Pipeline, PipelineOptions, Rejected, Validated};
-use orcestra_plan::{Embodiment, Episode, PlacedRobot, RobotModel, Scene};
-use orcestra_render::robots::ModelCache;
-use orcestra_render::{GroundingMarker, RobotState};
-use orcestra_robot_model::{catalogue::home_configuration, model_info};
+use orcestra_pipeline::{Pipeline, PipelineOptions, Rejected, TwinWorld, Validated};
+use orcestra_plan::{Episode, PlacedRobot, RejectionReason, RobotModel, Scene};
+use orcestra_render::{GroundingMarker, OverlayBox, RobotState};
+use orcestra_robot_model::catalogue::home_configuration;
 
+use crate::error::{OperatorError, PlacementProblem};
 use crate::exec::ExecutionJob;
+use crate::language::PendingCommand;
 use crate::picking::placement_problem;
 
-/// A waypoint the operator clicked.
+/// A waypoint the operator taught.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaughtPoint {
     /// Position, world, m.
     pub world: Point3<f64>,
     /// Why it was refused (kept on screen, left out of the plan).
-    pub refused: Option<String>,
+    pub refused: Option<RejectionReason>,
 }
 
 /// Where the current plan stands.
 #[derive(Debug, Default)]
-pub enum PlanStage {
+pub(crate) enum PlanStage {
     /// No plan.
     #[default]
     None,
@@ -35,20 +35,8 @@ pub enum PlanStage {
     Validated(Box<Validated>),
     /// Rejected: the reasons are shown; edit or cancel.
     Rejected(Box<Rejected>),
-    /// Confirmed and running on the twin.
-    Executing,
-}
-
-impl PlanStage {
-    /// Short name for the status panel.
-    pub fn name(&self) -> &'static str {
-        match self {
-            PlanStage::None => "no plan",
-            PlanStage::Validated(_) => "previewed (confirm or cancel)",
-            PlanStage::Rejected(_) => "rejected",
-            PlanStage::Executing => "executing",
-        }
-    }
+    /// Confirmed and running on the twin (this robot).
+    Executing(String),
 }
 
 /// The translucent robot being placed.
@@ -65,30 +53,18 @@ pub struct Placement {
     /// The support surface it stands on (`None`: floor).
     pub surface: Option<String>,
     /// Why it cannot be placed there.
-    pub problem: Option<String>,
+    pub problem: Option<PlacementProblem>,
 }
 
 impl Placement {
-    /// Its base pose.
-    pub fn pose(&self) -> Isometry3<f64> {
+    /// Its base pose, `world_from_base`.
+    pub fn world_from_base(&self) -> Isometry3<f64> {
         let [x, y, z] = self.position;
         Isometry3::from_parts(
             Translation3::new(x, y, z),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.yaw),
         )
     }
-}
-
-/// What a mouse click in the 3-D view does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Tool {
-    /// Orbit / pan / zoom only.
-    #[default]
-    Navigate,
-    /// The placement ghost follows the mouse; click places.
-    Place,
-    /// Clicks add waypoints (arms: on the mouse ray at the teach depth; the Scout: on the floor).
-    Teach,
 }
 
 /// Severity of a status line.
@@ -102,94 +78,79 @@ pub enum Level {
     Error,
 }
 
-/// The desktop state.
-pub struct AppState {
-    /// The scene as the operator sees it (updated from the twin after each execution).
-    pub scene: Scene,
-    /// Folder relative paths resolve against.
-    pub scene_dir: Option<PathBuf>,
+/// One movable joint of a placed robot: name and limits (rad, or m for prismatic joints).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointInfo {
+    /// URDF joint name.
+    pub name: String,
+    /// Lower limit.
+    pub lower: f64,
+    /// Upper limit.
+    pub upper: f64,
+}
+
+/// The operator workflow over one scene: a pipeline session, a physics twin, the plan on
+/// screen, taught waypoints, placement, the language path and episodes.
+pub struct Operator {
+    pub(crate) scene: Scene,
+    pub(crate) scene_dir: Option<PathBuf>,
     pub(crate) pipeline: Option<Pipeline>,
     pub(crate) twin: Option<TwinWorld>,
     pub(crate) job: Option<ExecutionJob>,
-    /// Robot descriptions (forward kinematics for TCP poses and reach).
-    pub models: ModelCache,
-    /// The robot the control panel works on.
-    pub selected: Option<String>,
-    /// The click tool.
-    pub tool: Tool,
-    /// The placement ghost.
-    pub placement: Option<Placement>,
-    /// Taught waypoints (or the language plan's, for editing).
-    pub waypoints: Vec<TaughtPoint>,
-    /// Depth of a taught waypoint along the mouse ray, m (mouse wheel in teach mode).
-    pub teach_depth: f64,
-    /// The current plan.
-    pub stage: PlanStage,
-    /// Robots whose reach volume is shown.
-    pub reach_shown: BTreeSet<String>,
-    /// The language command box.
-    pub command_text: String,
-    /// Grounding hits of the last language plan.
-    pub groundings: Vec<GroundingMarker>,
-    /// The last gateway response's groundings over the image that was sent (fractions of
-    /// the view; front ends clear them when the view moves).
-    pub image_boxes: Vec<orcestra_render::OverlayBox>,
-    /// Gateway URL for the language path (`None`: the embedded interpreter).
-    pub gateway_url: Option<String>,
-    /// A command sent to the gateway and not answered yet (the front end owns the request).
-    pub pending_command: Option<String>,
-    /// Status lines, newest last.
-    pub messages: Vec<(Level, String)>,
-    /// Reasons of the last validation.
-    pub reasons: Vec<String>,
-    /// Robot poses while an execution is animated.
-    pub animation: HashMap<String, RobotState>,
-    /// The last executed plan as an episode (to save).
-    pub last_episode: Option<Episode>,
-    /// A loaded episode (to replay).
-    pub loaded_episode: Option<Episode>,
-    /// The episode the running plan records, kept as [`Self::last_episode`] once the twin
-    /// has executed it to the end.
+    /// Movable joints of every placed robot, by id.
+    pub(crate) joints: BTreeMap<String, Vec<JointInfo>>,
+    pub(crate) selected: Option<String>,
+    pub(crate) placement: Option<Placement>,
+    pub(crate) waypoints: Vec<TaughtPoint>,
+    pub(crate) stage: PlanStage,
+    pub(crate) reach_shown: BTreeSet<String>,
+    pub(crate) groundings: Vec<GroundingMarker>,
+    pub(crate) image_boxes: Vec<OverlayBox>,
+    pub(crate) gateway_url: Option<String>,
+    pub(crate) pending: Option<PendingCommand>,
+    pub(crate) messages: Vec<(Level, String)>,
+    pub(crate) reasons: Vec<RejectionReason>,
+    pub(crate) animation: HashMap<String, RobotState>,
+    pub(crate) last_episode: Option<Episode>,
+    pub(crate) loaded_episode: Option<Episode>,
+    /// The episode the running plan records, kept as `last_episode` once the twin has
+    /// executed it to the end.
     pub(crate) pending_episode: Option<Episode>,
-    /// Number of executions finished.
-    pub executions_done: usize,
-    /// Play executions as fast as the twin runs (scripts) instead of in real time.
-    pub fast_playback: bool,
-    /// The waypoints shown are those of the executed plan (cleared when teaching resumes).
-    pub waypoints_executed: bool,
+    pub(crate) executions_done: usize,
+    pub(crate) last_execution: Option<crate::apply::ExecutionEnd>,
+    pub(crate) fast_playback: bool,
+    pub(crate) waypoints_executed: bool,
 }
 
-impl std::fmt::Debug for AppState {
+impl std::fmt::Debug for Operator {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("AppState")
+        f.debug_struct("Operator")
             .field("scene", &self.scene.name)
-            .field("stage", &self.stage.name())
+            .field("selected", &self.selected)
             .finish_non_exhaustive()
     }
 }
 
-impl AppState {
-    /// A state over `scene`: builds the pipeline session and the twin.
-    pub fn new(scene: Scene, scene_dir: Option<PathBuf>) -> Result<AppState, String> {
-        let mut s = AppState {
-            models: ModelCache::new(scene_dir.clone()),
+impl Operator {
+    /// An operator over `scene` (relative paths resolve against `scene_dir`): builds the
+    /// pipeline session and the twin; the first robot is selected.
+    pub fn new(scene: Scene, scene_dir: Option<PathBuf>) -> Result<Operator, OperatorError> {
+        let mut s = Operator {
             scene,
             scene_dir,
             pipeline: None,
             twin: None,
             job: None,
+            joints: BTreeMap::new(),
             selected: None,
-            tool: Tool::Navigate,
             placement: None,
             waypoints: Vec::new(),
-            teach_depth: 1.2,
             stage: PlanStage::None,
             reach_shown: BTreeSet::new(),
-            command_text: String::new(),
             groundings: Vec::new(),
             image_boxes: Vec::new(),
             gateway_url: None,
-            pending_command: None,
+            pending: None,
             messages: Vec::new(),
             reasons: Vec::new(),
             animation: HashMap::new(),
@@ -197,6 +158,7 @@ impl AppState {
             loaded_episode: None,
             pending_episode: None,
             executions_done: 0,
+            last_execution: None,
             fast_playback: false,
             waypoints_executed: false,
         };
@@ -204,6 +166,39 @@ impl AppState {
         s.rebuild_pipeline()?;
         s.rebuild_twin()?;
         Ok(s)
+    }
+
+    /// Language commands go to the gateway at `url` (the front end sends them and answers
+    /// with [`orcestra_plan::OperatorStep::AcceptResponse`]); `None`: the embedded
+    /// interpreter answers at once.
+    pub fn set_gateway(&mut self, url: Option<String>) {
+        self.gateway_url = url;
+    }
+
+    /// Play executions as fast as the twin runs (scripts) instead of in real time.
+    pub fn set_fast_playback(&mut self, fast: bool) {
+        self.fast_playback = fast;
+        if let Some(job) = self.job.as_mut() {
+            job.fast = fast;
+        }
+    }
+
+    /// The folder relative paths of the scene resolve against.
+    pub fn scene_dir(&self) -> Option<&std::path::Path> {
+        self.scene_dir.as_deref()
+    }
+
+    /// The scene as the operator sees it (the twin's end states after each execution).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The validated plan on screen, if any.
+    pub fn validated(&self) -> Option<&Validated> {
+        match &self.stage {
+            PlanStage::Validated(v) => Some(v),
+            _ => None,
+        }
     }
 
     /// Adds a status line (and logs it).
@@ -220,39 +215,38 @@ impl AppState {
         }
     }
 
-    /// Errors reported so far (a script fails on any).
-    pub fn errors(&self) -> Vec<&str> {
-        self.messages
-            .iter()
-            .filter(|(l, _)| *l == Level::Error)
-            .map(|(_, t)| t.as_str())
-            .collect()
-    }
-
     /// Whether an execution is running.
     pub fn executing(&self) -> bool {
         self.job.is_some()
     }
 
     /// Refuses an action while the twin executes.
-    pub(crate) fn ensure_idle(&self) -> Result<(), String> {
+    pub(crate) fn ensure_idle(&self) -> Result<(), OperatorError> {
         if self.executing() {
-            return Err("wait for the execution to finish".into());
+            return Err(OperatorError::Busy);
         }
         Ok(())
     }
 
     /// The selected robot, when nothing executes.
-    pub(crate) fn idle_selected_robot(&self) -> Result<PlacedRobot, String> {
+    pub(crate) fn idle_selected_robot(&self) -> Result<PlacedRobot, OperatorError> {
         self.ensure_idle()?;
         self.selected_robot()
             .cloned()
-            .ok_or_else(|| "select a robot first".to_owned())
+            .ok_or(OperatorError::NoRobotSelected)
     }
 
-    pub(crate) fn rebuild_pipeline(&mut self) -> Result<(), String> {
-        let p = Pipeline::new(self.scene.clone(), PipelineOptions::default())
-            .map_err(|e| format!("pipeline: {e}"))?;
+    /// The selected robot.
+    pub(crate) fn selected_robot(&self) -> Option<&PlacedRobot> {
+        self.selected.as_deref().and_then(|id| self.scene.robot(id))
+    }
+
+    pub(crate) fn pipeline_mut(&mut self) -> Result<&mut Pipeline, OperatorError> {
+        self.pipeline.as_mut().ok_or(OperatorError::SessionBusy)
+    }
+
+    pub(crate) fn rebuild_pipeline(&mut self) -> Result<(), OperatorError> {
+        let p = Pipeline::new(self.scene.clone(), PipelineOptions::default())?;
         // Bases and humanoids stand on their wheels and feet as the pipeline and the twin
         // model them: what is drawn, previewed and executed is the same pose.
         for (mine, modelled) in self.scene.robots.iter_mut().zip(&p.scene().robots) {
@@ -260,52 +254,70 @@ impl AppState {
                 mine.world_from_base = modelled.world_from_base;
             }
         }
+        self.joints = self
+            .scene
+            .robots
+            .iter()
+            .filter_map(|r| {
+                let d = p.scene_model().description(&r.id)?;
+                let joints = d
+                    .movable_joint_names()
+                    .iter()
+                    .zip(d.movable_joint_limits())
+                    .map(|(name, l)| JointInfo {
+                        name: (*name).to_owned(),
+                        lower: l.lower,
+                        upper: l.upper,
+                    })
+                    .collect();
+                Some((r.id.clone(), joints))
+            })
+            .collect();
         self.pipeline = Some(p);
         Ok(())
     }
 
-    pub(crate) fn rebuild_twin(&mut self) -> Result<(), String> {
-        let pipeline = self.pipeline.as_ref().ok_or("no pipeline session")?;
-        let t = pipeline.build_twin().map_err(|e| format!("twin: {e}"))?;
-        self.twin = Some(t);
+    pub(crate) fn rebuild_twin(&mut self) -> Result<(), OperatorError> {
+        let pipeline = self.pipeline.as_ref().ok_or(OperatorError::SessionBusy)?;
+        self.twin = Some(pipeline.build_twin()?);
         Ok(())
     }
 
-    /// After a scene edit: drop the plan, rebuild the session and the twin.
-    pub(crate) fn scene_changed(&mut self) {
-        self.stage = PlanStage::None;
-        self.groundings.clear();
-        if let Err(e) = self.rebuild_pipeline().and_then(|_| self.rebuild_twin()) {
-            self.say(Level::Error, e);
-        }
+    /// After a scene edit (a robot placed or moved): drop the plan, rebuild the session and
+    /// the twin.
+    pub(crate) fn scene_changed(&mut self) -> Result<(), OperatorError> {
+        self.drop_plan();
+        self.rebuild_pipeline()?;
+        self.rebuild_twin()
     }
 
-    /// The selected robot.
-    pub fn selected_robot(&self) -> Option<&PlacedRobot> {
-        self.selected.as_deref().and_then(|id| self.scene.robot(id))
+    /// Cancels any plan on screen and its language overlays.
+    pub(crate) fn drop_plan(&mut self) {
+        if let Some(pipeline) = self.pipeline.as_mut() {
+            crate::teach::cancel_stage(&mut self.stage, pipeline);
+        }
+        self.groundings.clear();
+        self.image_boxes.clear();
     }
 
     /// Selects a robot (clears taught waypoints of another robot).
-    pub fn select(&mut self, id: &str) -> Result<(), String> {
+    pub(crate) fn select(&mut self, id: &str) -> Result<(), OperatorError> {
         self.ensure_idle()?;
         if self.scene.robot(id).is_none() {
-            return Err(format!("no robot `{id}` in the scene"));
+            return Err(OperatorError::UnknownRobot(id.to_owned()));
         }
         if self.selected.as_deref() != Some(id) {
             self.selected = Some(id.to_owned());
             self.waypoints.clear();
             self.waypoints_executed = false;
-            self.stage = PlanStage::None;
+            self.drop_plan();
         }
         Ok(())
     }
 
-    /// Starts placing a new robot of `model` (the ghost follows the mouse).
-    pub fn begin_placement(&mut self, model: RobotModel) {
-        if self.executing() {
-            self.say(Level::Warn, "wait for the execution to finish");
-            return;
-        }
+    /// Starts placing a new robot of `model` (the ghost follows the pointer).
+    pub(crate) fn begin_placement(&mut self, model: RobotModel) -> Result<(), OperatorError> {
+        self.ensure_idle()?;
         self.placement = Some(Placement {
             model,
             moving: None,
@@ -314,16 +326,16 @@ impl AppState {
             surface: None,
             problem: None,
         });
-        self.tool = Tool::Place;
+        Ok(())
     }
 
     /// Starts moving an existing robot (reposition before a replay).
-    pub fn begin_move(&mut self, id: &str) -> Result<(), String> {
+    pub(crate) fn begin_move(&mut self, id: &str) -> Result<(), OperatorError> {
         self.ensure_idle()?;
         let r = self
             .scene
             .robot(id)
-            .ok_or_else(|| format!("no robot `{id}`"))?;
+            .ok_or_else(|| OperatorError::UnknownRobot(id.to_owned()))?;
         let p = r.world_from_base.translation.vector;
         let (_, _, yaw) = r.world_from_base.rotation.euler_angles();
         self.placement = Some(Placement {
@@ -334,16 +346,17 @@ impl AppState {
             surface: None,
             problem: None,
         });
-        self.tool = Tool::Place;
-        self.update_placement(p.x, p.y, yaw);
-        Ok(())
+        self.update_placement(p.x, p.y, yaw).map(|_| ())
     }
 
     /// Moves the ghost to `(x, y)` with `yaw`: it lands on the support under it.
-    pub fn update_placement(&mut self, x: f64, y: f64, yaw: f64) {
-        let Some(p) = self.placement.as_ref() else {
-            return;
-        };
+    pub(crate) fn update_placement(
+        &mut self,
+        x: f64,
+        y: f64,
+        yaw: f64,
+    ) -> Result<&Placement, OperatorError> {
+        let p = self.placement.as_ref().ok_or(OperatorError::NotPlacing)?;
         let ignore = p.moving.clone();
         let model = p.model.clone();
         let (z, surface) = self.scene.support_at(x, y);
@@ -356,27 +369,27 @@ impl AppState {
             joint_positions: Vec::new(),
         };
         let lift = orcestra_pipeline::scene_model::support_lift(&self.scene, &ghost);
-        let z = z + lift;
         let problem = placement_problem(&self.scene, x, y, ignore.as_deref());
-        if let Some(p) = self.placement.as_mut() {
-            p.position = [x, y, z];
-            p.yaw = yaw;
-            p.surface = surface;
-            p.problem = problem;
-        }
+        let p = self.placement.as_mut().ok_or(OperatorError::NotPlacing)?;
+        p.position = [x, y, z + lift];
+        p.yaw = yaw;
+        p.surface = surface;
+        p.problem = problem;
+        Ok(p)
     }
 
-    /// Places the ghost: a new robot joins the scene (or the moved one stands there).
-    pub fn confirm_placement(&mut self) -> Result<String, String> {
+    /// Places the ghost: a new robot joins the scene (or the moved one stands there) and is
+    /// selected. Returns its id.
+    pub(crate) fn confirm_placement(&mut self) -> Result<(String, Placement), OperatorError> {
         self.ensure_idle()?;
-        let p = self.placement.clone().ok_or("nothing is being placed")?;
+        let p = self.placement.clone().ok_or(OperatorError::NotPlacing)?;
         if let Some(problem) = &p.problem {
-            return Err(format!("cannot place here: {problem}"));
+            return Err(OperatorError::PlacementRefused(problem.clone()));
         }
         let id = match &p.moving {
             Some(id) => {
                 if let Some(r) = self.scene.robot_mut(id) {
-                    r.world_from_base = p.pose();
+                    r.world_from_base = p.world_from_base();
                 }
                 id.clone()
             }
@@ -395,15 +408,14 @@ impl AppState {
                 self.scene.robots.push(PlacedRobot {
                     id: id.clone(),
                     model: p.model.clone(),
-                    world_from_base: p.pose(),
+                    world_from_base: p.world_from_base(),
                     joint_positions: home_configuration(&p.model).to_vec(),
                 });
                 id
             }
         };
         self.placement = None;
-        self.tool = Tool::Navigate;
-        self.scene_changed();
+        self.scene_changed()?;
         let where_ = p.surface.as_deref().unwrap_or("the floor");
         self.say(
             Level::Info,
@@ -414,83 +426,39 @@ impl AppState {
         );
         self.selected = Some(id.clone());
         self.waypoints.clear();
-        Ok(id)
+        self.waypoints_executed = false;
+        Ok((id, p))
     }
 
-    /// Drops the placement ghost.
-    pub fn cancel_placement(&mut self) {
-        self.placement = None;
-        self.tool = Tool::Navigate;
-    }
-
-    /// Sets one joint of a robot in the scene snapshot (joint jog, within the limits, refused
-    /// where the robot would hit the scene or itself; the twin is rebuilt).
-    pub fn set_joint(&mut self, id: &str, index: usize, value: f64) -> Result<(), String> {
-        self.ensure_idle()?;
-        let model = self
-            .scene
-            .robot(id)
-            .ok_or_else(|| format!("no robot `{id}`"))?
-            .model
-            .clone();
-        let visual = self.models.get(&model).map_err(|e| e.to_string())?;
-        let limits = visual.description.movable_joint_limits();
-        let limit = limits
-            .get(index)
-            .ok_or_else(|| format!("joint {index} does not exist"))?;
-        if !value.is_finite() {
-            return Err("joint value is not finite".into());
-        }
-        let value = value.clamp(limit.lower, limit.upper);
-        let mut q = match self.scene.robot(id) {
-            Some(r) if r.joint_positions.len() == visual.default_joints.len() => {
-                r.joint_positions.clone()
-            }
-            _ => visual.default_joints.clone(),
-        };
-        q[index] = value;
-        // The jog is refused where the robot would hit the scene or itself: a slider dragged
-        // into a table stops at the last free value.
-        if let Some(pipeline) = &self.pipeline
-            && let Some(reason) = pipeline
-                .configuration_collision(id, &q)
-                .map_err(|e| e.to_string())?
-        {
-            let text = format!("joint jog refused: {reason}");
-            self.say(Level::Warn, text.clone());
-            return Err(text);
-        }
-        if let Some(r) = self.scene.robot_mut(id) {
-            r.joint_positions = q;
-        }
-        self.scene_changed();
-        Ok(())
-    }
-
-    /// World pose of a robot's tool link (arms), by forward kinematics of its URDF.
-    pub fn tool_pose(&mut self, id: &str) -> Option<Isometry3<f64>> {
-        let r = self.scene.robot(id)?.clone();
-        let tool = model_info(&r.model)?.tool_link?;
-        let visual = self.models.get(&r.model).ok()?;
-        let poses = visual
-            .world_link_poses(&r.world_from_base, &r.joint_positions)
+    /// World pose of a robot's tool link (arms), by forward kinematics in the session's
+    /// scene model.
+    pub fn tool_pose(&self, id: &str) -> Option<Isometry3<f64>> {
+        let pipeline = self.pipeline.as_ref()?;
+        let r = self.scene.robot(id)?;
+        let info = orcestra_robot_model::model_info(&r.model)?;
+        let tool = info.tool_link?;
+        let model = pipeline.scene_model();
+        let d = model.description(id)?;
+        let poses = model
+            .world_link_poses(r, info.base_link, &model.current_joints(r))
             .ok()?;
-        let link = visual.description.link_id(tool).ok()?;
-        poses.get(link).copied()
+        poses.get(d.link_id(tool).ok()?).copied()
     }
 
     /// Reach shell of an arm: centre at the shoulder joint, radius the summed lengths from
-    /// the shoulder to the tool (an upper bound of the reach).
-    pub fn reach_shell(&mut self, id: &str) -> Option<(Point3<f64>, f64)> {
-        let r = self.scene.robot(id)?.clone();
-        if r.model.embodiment() != Embodiment::Manipulator {
+    /// the shoulder to the tool (an upper bound of the reach, for drawing).
+    pub fn reach_shell(&self, id: &str) -> Option<(Point3<f64>, f64)> {
+        let pipeline = self.pipeline.as_ref()?;
+        let r = self.scene.robot(id)?;
+        if r.model.embodiment() != orcestra_plan::Embodiment::Manipulator {
             return None;
         }
-        let tool = model_info(&r.model)?.tool_link?;
-        let visual = self.models.get(&r.model).ok()?;
-        let d = &visual.description;
-        let poses = visual
-            .world_link_poses(&r.world_from_base, &r.joint_positions)
+        let info = orcestra_robot_model::model_info(&r.model)?;
+        let tool = info.tool_link?;
+        let model = pipeline.scene_model();
+        let d = model.description(id)?;
+        let poses = model
+            .world_link_poses(r, info.base_link, &model.current_joints(r))
             .ok()?;
         let mut origins: Vec<Point3<f64>> = d
             .movable_joints

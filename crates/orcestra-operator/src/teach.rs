@@ -1,7 +1,6 @@
-//! Teaching, preview, confirm, execution, the language path and episodes — all through the
-//! pipeline session.
+//! Teaching, preview, confirm, execution and episodes — all through the pipeline session.
 
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::Point3;
 use orcestra_pipeline::{Execution, Proposal, Validation, WaypointEdit};
 use orcestra_plan::{
     Embodiment, Episode, Hand, MetricPlan, PlacedRobot, PlanMotion, PlanSource, RejectionReason,
@@ -9,32 +8,24 @@ use orcestra_plan::{
 };
 use orcestra_render::RobotState;
 
+use crate::apply::{ExecutionEnd, ExecutionResult, StepOutcome};
+use crate::error::OperatorError;
 use crate::exec::ExecutionJob;
-use crate::state::{AppState, Level, PlanStage, TaughtPoint};
+use crate::state::{Level, Operator, PlanStage, TaughtPoint};
 
 /// Playback rate of taught plans.
 pub const TAUGHT_RATE: f64 = 0.5;
 
 /// A waypoint problem that refuses the waypoint itself (not just the path through it).
-fn refuses(reason: &RejectionReason, index: usize) -> Option<String> {
+fn refuses(reason: &RejectionReason, index: usize) -> bool {
     use RejectionReason as R;
-    match reason {
-        R::Unreachable { index: i, distance } if *i == index => {
-            Some(format!("out of reach by {distance:.3} m"))
-        }
-        R::IkFailed { index: i, detail } if *i == index => {
-            Some(format!("no IK solution: {detail}"))
-        }
-        R::InsideObstacle { index: i, obstacle } if *i == index => {
-            Some(format!("inside {obstacle}"))
-        }
-        R::OffFloor { index: i } if *i == index => Some("off the floor".into()),
-        R::NonFinite { index: i } if *i == index => Some("not finite".into()),
-        R::Unbalanced { index: i, margin } if *i == index => {
-            Some(format!("unbalanced (margin {margin:.3} m)"))
-        }
-        _ => None,
-    }
+    matches!(reason,
+        R::Unreachable { index: i, .. }
+        | R::IkFailed { index: i, .. }
+        | R::InsideObstacle { index: i, .. }
+        | R::OffFloor { index: i }
+        | R::NonFinite { index: i }
+        | R::Unbalanced { index: i, .. } if *i == index)
 }
 
 fn plan_for(robot: &PlacedRobot, points: &[Point3<f64>]) -> MetricPlan {
@@ -67,11 +58,7 @@ fn plan_for(robot: &PlacedRobot, points: &[Point3<f64>]) -> MetricPlan {
     }
 }
 
-fn reason_text(r: &RejectionReason) -> String {
-    r.to_string()
-}
-
-impl AppState {
+impl Operator {
     /// A plan's waypoints as taught points (floor route points at floor height).
     pub(crate) fn taught_points_of(&self, plan: &MetricPlan) -> Vec<TaughtPoint> {
         plan.waypoint_coordinates()
@@ -96,10 +83,13 @@ impl AppState {
             .collect()
     }
 
-    /// Adds a taught waypoint for the selected robot. An unreachable one is kept on screen,
-    /// refused (red, with its reason) and left out of the plan. For the Scout the point is
-    /// put on the floor.
-    pub fn add_waypoint(&mut self, world: Point3<f64>) -> Result<(), String> {
+    /// Adds a taught waypoint for the selected robot. One that cannot be reached is kept on
+    /// screen, refused (red, with its reason) and left out of the plan. For a mobile base
+    /// the point is put on the floor.
+    pub(crate) fn add_waypoint(
+        &mut self,
+        world: Point3<f64>,
+    ) -> Result<StepOutcome, OperatorError> {
         let robot = self.idle_selected_robot()?;
         if self.waypoints_executed {
             // The executed plan's waypoints stay on screen until teaching starts again.
@@ -114,78 +104,69 @@ impl AppState {
         let mut points = self.accepted_points();
         points.push(world);
         let index = points.len() - 1;
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
+        self.drop_plan();
+        let pipeline = self.pipeline_mut()?;
         let proposal = pipeline.propose(plan_for(&robot, &points));
         let validation = pipeline.validate(proposal);
         let refusal = validation
             .report()
             .reasons()
-            .find_map(|r| refuses(r, index));
+            .find(|r| refuses(r, index))
+            .cloned();
         match validation {
             Validation::Valid(v) => pipeline.cancel(v),
             Validation::Invalid(r) => pipeline.cancel(r),
         }
-        self.stage = PlanStage::None;
-        match refusal {
+        let at = format!("({:.2}, {:.2}, {:.2})", world.x, world.y, world.z);
+        self.waypoints.push(TaughtPoint {
+            world,
+            refused: refusal.clone(),
+        });
+        Ok(match refusal {
             Some(reason) => {
-                self.say(
-                    Level::Warn,
-                    format!(
-                        "waypoint ({:.2}, {:.2}, {:.2}) refused: {reason}",
-                        world.x, world.y, world.z
-                    ),
-                );
-                self.waypoints.push(TaughtPoint {
-                    world,
-                    refused: Some(reason),
-                });
+                self.say(Level::Warn, format!("waypoint {at} refused: {reason}"));
+                StepOutcome::WaypointRefused { world, reason }
             }
             None => {
-                self.say(
-                    Level::Info,
-                    format!(
-                        "waypoint {} at ({:.2}, {:.2}, {:.2})",
-                        index + 1,
-                        world.x,
-                        world.y,
-                        world.z
-                    ),
-                );
-                self.waypoints.push(TaughtPoint {
-                    world,
-                    refused: None,
-                });
+                self.say(Level::Info, format!("waypoint {} at {at}", index + 1));
+                StepOutcome::WaypointAdded { index, world }
             }
+        })
+    }
+
+    /// Removes taught waypoint `index` (refused ones counted); a plan on screen goes.
+    pub(crate) fn remove_waypoint(&mut self, index: usize) -> Result<(), OperatorError> {
+        self.ensure_idle()?;
+        if index >= self.waypoints.len() {
+            return Err(OperatorError::NoSuchWaypoint(index));
         }
+        self.waypoints.remove(index);
+        self.drop_plan();
         Ok(())
     }
 
     /// Removes all taught waypoints and any plan.
-    pub fn clear_waypoints(&mut self) {
+    pub(crate) fn clear_waypoints(&mut self) -> Result<(), OperatorError> {
+        self.ensure_idle()?;
         self.waypoints.clear();
-        self.cancel();
-    }
-
-    /// Validates the taught plan and shows its preview (spline, pre-solved trajectory).
-    pub fn preview(&mut self) -> Result<(), String> {
-        let robot = self
-            .selected_robot()
-            .cloned()
-            .ok_or("select a robot first")?;
-        let points = self.accepted_points();
-        if points.is_empty() {
-            return Err("teach at least one reachable waypoint first".into());
-        }
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let proposal = pipeline.propose(plan_for(&robot, &points));
-        self.validate(proposal);
+        self.drop_plan();
         Ok(())
     }
 
-    pub(crate) fn validate(&mut self, proposal: Proposal) {
-        let Some(pipeline) = self.pipeline.as_mut() else {
-            return;
-        };
+    /// Validates the taught plan and shows its preview (spline, pre-solved trajectory).
+    pub(crate) fn preview(&mut self) -> Result<StepOutcome, OperatorError> {
+        let robot = self.idle_selected_robot()?;
+        let points = self.accepted_points();
+        if points.is_empty() {
+            return Err(OperatorError::NoWaypoints);
+        }
+        let proposal = self.pipeline_mut()?.propose(plan_for(&robot, &points));
+        self.validate(proposal)
+    }
+
+    /// Validates `proposal` and puts it on screen, validated or rejected.
+    pub(crate) fn validate(&mut self, proposal: Proposal) -> Result<StepOutcome, OperatorError> {
+        let pipeline = self.pipeline.as_mut().ok_or(OperatorError::SessionBusy)?;
         // A plan still on screen is superseded: cancelled in the session log, not dropped.
         cancel_stage(&mut self.stage, pipeline);
         let validation = pipeline.validate(proposal);
@@ -193,39 +174,47 @@ impl AppState {
             .report()
             .reasons()
             .filter(|r| !matches!(r, RejectionReason::Skipped { .. }))
-            .map(reason_text)
+            .cloned()
             .collect();
-        match validation {
+        Ok(match validation {
             Validation::Valid(v) => {
+                let robot = v.plan().robot_id.clone();
+                let duration_s = v.preview().duration_s();
                 self.say(
                     Level::Info,
-                    format!(
-                        "plan valid: preview {:.2} s — confirm or cancel",
-                        v.preview().duration_s()
-                    ),
+                    format!("plan valid: preview {duration_s:.2} s — confirm or cancel"),
                 );
                 self.stage = PlanStage::Validated(Box::new(v));
+                StepOutcome::Validated { robot, duration_s }
             }
             Validation::Invalid(r) => {
-                self.say(
-                    Level::Warn,
-                    format!("plan rejected: {}", self.reasons.join("; ")),
-                );
+                let text: Vec<String> = self.reasons.iter().map(ToString::to_string).collect();
+                self.say(Level::Warn, format!("plan rejected: {}", text.join("; ")));
+                let outcome = StepOutcome::Rejected {
+                    robot: r.plan().robot_id.clone(),
+                    report: Box::new(r.report().clone()),
+                };
                 self.stage = PlanStage::Rejected(Box::new(r));
+                outcome
             }
-        }
+        })
     }
 
-    /// Moves waypoint `index` of the previewed plan (an edit: validated again).
-    pub fn edit_waypoint(&mut self, index: usize, position: [f64; 3]) -> Result<(), String> {
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
+    /// Moves waypoint `index` of the plan on screen (an edit: validated again).
+    pub(crate) fn edit_waypoint(
+        &mut self,
+        index: usize,
+        position: [f64; 3],
+    ) -> Result<StepOutcome, OperatorError> {
+        self.ensure_idle()?;
+        let pipeline = self.pipeline.as_mut().ok_or(OperatorError::SessionBusy)?;
         let edit = WaypointEdit::Move { index, position };
         let result = match std::mem::take(&mut self.stage) {
             PlanStage::Validated(v) => pipeline.edit(*v, edit),
             PlanStage::Rejected(r) => pipeline.edit(*r, edit),
             other => {
                 self.stage = other;
-                return Err("no previewed plan to edit".into());
+                return Err(OperatorError::NoPlanToEdit);
             }
         };
         match result {
@@ -238,25 +227,25 @@ impl AppState {
                 {
                     w.world = Point3::from(position);
                 }
-                self.validate(proposal);
-                Ok(())
+                self.validate(proposal)
             }
             Err(refused) => {
                 let refused = *refused;
-                self.validate(refused.proposal);
-                Err(refused.error.to_string())
+                self.validate(refused.proposal)?;
+                Err(OperatorError::EditRefused(refused.error))
             }
         }
     }
 
-    /// Confirms the previewed plan and starts it on the twin.
-    pub fn confirm(&mut self) -> Result<(), String> {
+    /// Confirms the previewed plan and starts it on the twin. Returns the robot's id.
+    pub(crate) fn confirm(&mut self) -> Result<String, OperatorError> {
+        self.ensure_idle()?;
         let PlanStage::Validated(v) = std::mem::take(&mut self.stage) else {
-            return Err("nothing validated to confirm".into());
+            return Err(OperatorError::NothingToConfirm);
         };
         let (Some(mut pipeline), Some(twin)) = (self.pipeline.take(), self.twin.take()) else {
             self.stage = PlanStage::Validated(v);
-            return Err("the session is busy".into());
+            return Err(OperatorError::SessionBusy);
         };
         let robot_id = v.plan().robot_id.clone();
         self.pending_episode = pipeline.episode_of(&format!("desktop-{robot_id}"), v.plan());
@@ -268,30 +257,26 @@ impl AppState {
             // from the scene so that the operator can go on.
             self.pending_episode = None;
             self.say(Level::Error, "the execution thread could not start");
-            if let Err(e) = self.rebuild_pipeline().and_then(|_| self.rebuild_twin()) {
-                self.say(Level::Error, e);
-            }
-            return Err("the execution thread could not start".into());
+            self.rebuild_pipeline()?;
+            self.rebuild_twin()?;
+            return Err(OperatorError::ThreadNotStarted);
         }
         self.job = Some(job);
-        self.stage = PlanStage::Executing;
+        self.stage = PlanStage::Executing(robot_id.clone());
         self.say(Level::Info, format!("executing on `{robot_id}`"));
-        Ok(())
+        Ok(robot_id)
     }
 
     /// Cancels the plan (any stage before execution).
-    pub fn cancel(&mut self) {
-        let Some(pipeline) = self.pipeline.as_mut() else {
-            return;
-        };
-        cancel_stage(&mut self.stage, pipeline);
-        self.groundings.clear();
-        self.image_boxes.clear();
+    pub(crate) fn cancel(&mut self) {
+        self.drop_plan();
     }
 
-    /// Advances the animation; when the execution is over, takes the twin's result.
-    pub fn poll_execution(&mut self) {
-        let Some(job) = self.job.as_mut() else { return };
+    /// Advances the animation; when the execution is over, takes the twin's result (the
+    /// twin is the truth: the scene takes its robots' and objects' end states) and returns
+    /// how it ended.
+    pub fn poll(&mut self) -> Option<ExecutionEnd> {
+        let job = self.job.as_mut()?;
         let (snapshot, finished) = job.poll();
         if finished.is_none() && job.died() {
             self.job = None;
@@ -303,9 +288,9 @@ impl AppState {
                 "the execution thread died (see the log); the twin is rebuilt from the scene",
             );
             if let Err(e) = self.rebuild_pipeline().and_then(|_| self.rebuild_twin()) {
-                self.say(Level::Error, e);
+                self.say(Level::Error, e.chain());
             }
-            return;
+            return None;
         }
         if let Some(s) = snapshot {
             for r in s.robots {
@@ -317,22 +302,32 @@ impl AppState {
                     },
                 );
             }
-            for (label, pose) in s.objects {
-                if let Some(o) = self.scene.objects.iter_mut().find(|o| o.label == label) {
-                    o.world_from_object = pose;
-                }
+            self.take_objects(s.objects);
+        }
+        let f = finished?;
+        Some(self.finish(*f))
+    }
+
+    fn take_objects(&mut self, objects: Vec<(String, nalgebra::Isometry3<f64>)>) {
+        for (label, pose) in objects {
+            if let Some(o) = self.scene.objects.iter_mut().find(|o| o.label == label) {
+                o.world_from_object = pose;
             }
         }
-        let Some(f) = finished else { return };
+    }
+
+    fn finish(&mut self, f: crate::exec::Finished) -> ExecutionEnd {
         self.job = None;
-        self.stage = PlanStage::None;
+        let robot = match std::mem::take(&mut self.stage) {
+            PlanStage::Executing(robot) => robot,
+            _ => String::new(),
+        };
         self.animation.clear();
         let crate::exec::Finished {
             pipeline,
             twin,
             result,
-        } = *f;
-        // The twin is the truth: the scene takes its robots' and objects' states.
+        } = f;
         let end = crate::exec::Snapshot::of(&twin);
         for r in end.robots {
             if let Some(s) = self.scene.robot_mut(&r.id) {
@@ -340,89 +335,64 @@ impl AppState {
                 s.joint_positions = r.joint_positions;
             }
         }
-        for (label, pose) in end.objects {
-            if let Some(o) = self.scene.objects.iter_mut().find(|o| o.label == label) {
-                o.world_from_object = pose;
-            }
-        }
+        self.take_objects(end.objects);
         self.twin = Some(twin);
         self.pipeline = Some(pipeline);
         self.executions_done += 1;
         let recorded = self.pending_episode.take();
-        match result {
+        let result = match result {
             Ok(Execution::Done(report)) => {
                 // Only a plan the twin executed to the end becomes the episode to save.
                 self.last_episode = recorded;
                 self.say(Level::Info, format!("execution done: {:?}", report.outcome));
+                ExecutionResult::Done(Box::new(report))
             }
             Ok(Execution::Aborted(report)) => {
                 self.say(
                     Level::Warn,
                     format!("execution aborted by the twin: {:?}", report.outcome),
                 );
+                ExecutionResult::Aborted(Box::new(report))
             }
-            Err(e) => self.say(Level::Error, format!("execution failed: {e}")),
-        }
+            Err(e) => {
+                let e = OperatorError::from(e);
+                self.say(Level::Error, format!("execution failed: {}", e.chain()));
+                ExecutionResult::Failed
+            }
+        };
         self.waypoints_executed = true;
+        // The session's snapshot takes the twin's end state too.
         if let Err(e) = self.rebuild_pipeline() {
-            self.say(Level::Error, e);
+            self.say(Level::Error, e.chain());
         }
-    }
-
-    /// TCP jog of the selected arm: move the tool by `delta` (world, m) and rotate it by
-    /// `rotation` (world roll/pitch/yaw, rad), planned and validated through the pipeline
-    /// and, when valid, executed at once — the press of a jog button is the operator's
-    /// explicit command, as on a teach pendant. A plan on screen is cancelled first; a
-    /// refused jog leaves nothing behind but its reason; a jog is not recorded as an episode.
-    pub fn jog_tcp(&mut self, delta: [f64; 3], rotation: [f64; 3]) -> Result<(), String> {
-        let robot = self.idle_selected_robot()?;
-        self.cancel();
-        if robot.model.embodiment() != Embodiment::Manipulator {
-            return Err("TCP jog is for arms".into());
-        }
-        let pose = self.tool_pose(&robot.id).ok_or("no tool pose")?;
-        let p = pose.translation.vector + Vector3::from(delta);
-        let orientation = (rotation.iter().any(|v| *v != 0.0)).then(|| {
-            let r = UnitQuaternion::from_euler_angles(rotation[0], rotation[1], rotation[2])
-                * pose.rotation;
-            [r.i, r.j, r.k, r.w]
-        });
-        let mut plan = plan_for(&robot, &[Point3::from(p)]);
-        if let PlanMotion::ArmTcpPath { world_tcp_targets } = &mut plan.motion {
-            world_tcp_targets[0].orientation = orientation;
-            world_tcp_targets[0].note = "jog".into();
-        }
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let proposal = pipeline.propose(plan);
-        self.validate(proposal);
-        match self.stage {
-            PlanStage::Validated(_) => {
-                self.confirm()?;
-                self.pending_episode = None;
-                Ok(())
-            }
-            _ => {
-                let reasons = self.reasons.join("; ");
-                self.cancel();
-                Err(format!("jog refused: {reasons}"))
-            }
-        }
+        let end = ExecutionEnd { robot, result };
+        self.last_execution = Some(end.clone());
+        end
     }
 
     /// Saves the last executed plan as an episode.
-    pub fn save_episode(&mut self, path: &std::path::Path) -> Result<(), String> {
+    pub(crate) fn save_episode(&mut self, path: &std::path::Path) -> Result<(), OperatorError> {
         let e = self
             .last_episode
             .as_ref()
-            .ok_or("no executed plan to save yet")?;
-        orcestra_plan::io::save(path, e).map_err(|e| e.to_string())?;
+            .ok_or(OperatorError::NothingToSave)?;
+        orcestra_plan::io::save(path, e).map_err(|source| OperatorError::File {
+            path: path.to_path_buf(),
+            source: Box::new(source),
+        })?;
         self.say(Level::Info, format!("episode saved to {}", path.display()));
         Ok(())
     }
 
     /// Loads an episode to replay.
-    pub fn load_episode(&mut self, path: &std::path::Path) -> Result<(), String> {
-        let e: Episode = orcestra_plan::io::load(path).map_err(|e| e.to_string())?;
+    pub(crate) fn load_episode(
+        &mut self,
+        path: &std::path::Path,
+    ) -> Result<&Episode, OperatorError> {
+        let e: Episode = orcestra_plan::io::load(path).map_err(|source| OperatorError::File {
+            path: path.to_path_buf(),
+            source: Box::new(source),
+        })?;
         self.say(
             Level::Info,
             format!(
@@ -432,46 +402,42 @@ impl AppState {
                 e.robot_id
             ),
         );
-        self.loaded_episode = Some(e);
-        Ok(())
+        Ok(self.loaded_episode.insert(e))
     }
 
     /// Replays the loaded (else the last) episode relative to where its robot stands now:
     /// its base-frame waypoints go through the robot's current base pose into a plan, which
     /// is validated and previewed (confirm to run it).
-    pub fn replay_episode(&mut self) -> Result<(), String> {
+    pub(crate) fn replay_episode(&mut self) -> Result<StepOutcome, OperatorError> {
+        self.ensure_idle()?;
         let e = self
             .loaded_episode
             .clone()
             .or_else(|| self.last_episode.clone())
-            .ok_or("no episode loaded")?;
+            .ok_or(OperatorError::NoEpisode)?;
         let robot = match self.scene.robot(&e.robot_id) {
             Some(r) if r.model == e.model => r.clone(),
             _ => self
                 .selected_robot()
                 .filter(|r| r.model == e.model)
                 .cloned()
-                .ok_or_else(|| format!("no `{}` robot to replay on", e.model))?,
+                .ok_or_else(|| OperatorError::NoRobotForEpisode(e.model.to_string()))?,
         };
-        let pipeline = self.pipeline.as_mut().ok_or("no pipeline session")?;
-        let proposal = pipeline
-            .propose_episode(&e, Some(&robot.id))
-            .map_err(|e| e.to_string())?;
+        let proposal = self.pipeline_mut()?.propose_episode(&e, Some(&robot.id))?;
         self.selected = Some(robot.id.clone());
         self.waypoints = self.taught_points_of(proposal.plan());
         self.waypoints_executed = false;
-        self.validate(proposal);
-        Ok(())
+        self.validate(proposal)
     }
 }
 
 /// Cancels a validated or rejected plan in the session log and clears the stage (an
 /// execution stays).
-fn cancel_stage(stage: &mut PlanStage, pipeline: &mut orcestra_pipeline::Pipeline) {
+pub(crate) fn cancel_stage(stage: &mut PlanStage, pipeline: &mut orcestra_pipeline::Pipeline) {
     match std::mem::take(stage) {
         PlanStage::Validated(v) => pipeline.cancel(*v),
         PlanStage::Rejected(r) => pipeline.cancel(*r),
-        PlanStage::Executing => *stage = PlanStage::Executing,
+        PlanStage::Executing(robot) => *stage = PlanStage::Executing(robot),
         PlanStage::None => {}
     }
 }

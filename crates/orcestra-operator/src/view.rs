@@ -1,17 +1,19 @@
-//! What the window draws: the desktop state and a pipeline preview → render overlays.
+//! What front ends draw: the read-only [`OperatorView`] snapshot of the operator's state,
+//! and a pipeline preview or rejection turned into render overlays.
 
 use std::collections::HashMap;
 
 use nalgebra::Point3;
 use orcestra_pipeline::{Preview, Validation};
-use orcestra_plan::{MetricPlan, RejectionReason, Scene, ValidationReport};
+use orcestra_plan::{Episode, MetricPlan, PlacedRobot, RejectionReason, Scene, ValidationReport};
 use orcestra_render::overlays::{base_ghosts_along, ghosts_along};
 use orcestra_render::{
-    Overlays, PathKind, PlacementGhost, Polyline, ReachVolume, RobotState, WaypointMarker,
-    WaypointState,
+    GroundingMarker, Overlays, PathKind, PlacementGhost, Polyline, ReachVolume, RobotState,
+    WaypointMarker, WaypointState,
 };
 
-use crate::state::{AppState, PlanStage};
+use crate::apply::ExecutionEnd;
+use crate::state::{JointInfo, Level, Operator, Placement, PlanStage, TaughtPoint};
 
 /// Ghost poses drawn along a previewed trajectory.
 pub const PREVIEW_GHOSTS: usize = 4;
@@ -124,9 +126,161 @@ pub fn validation_overlays(validation: &Validation, scene: &Scene) -> Overlays {
     }
 }
 
-impl AppState {
-    /// Everything drawn over the scene this frame.
-    pub fn overlays(&mut self) -> Overlays {
+/// What the plan on screen is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanStatus {
+    /// No plan.
+    None,
+    /// Validated: its preview is shown (confirm or cancel).
+    Validated {
+        /// The plan's robot.
+        robot: String,
+        /// Preview duration, s.
+        duration_s: f64,
+    },
+    /// Rejected: the reasons are shown (edit or cancel).
+    Rejected {
+        /// The plan's robot.
+        robot: String,
+    },
+    /// Confirmed and running on the twin.
+    Executing {
+        /// The robot.
+        robot: String,
+    },
+}
+
+impl PlanStatus {
+    /// Short name for a status panel.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PlanStatus::None => "no plan",
+            PlanStatus::Validated { .. } => "previewed (confirm or cancel)",
+            PlanStatus::Rejected { .. } => "rejected",
+            PlanStatus::Executing { .. } => "executing",
+        }
+    }
+}
+
+/// The selected robot as a control panel shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelectedRobot {
+    /// The robot as it stands in the scene.
+    pub robot: PlacedRobot,
+    /// Its movable joints (names and limits), model order.
+    pub joints: Vec<JointInfo>,
+    /// Its joints now (the scene's, else the model's home), model order.
+    pub joint_positions: Vec<f64>,
+    /// Its tool's world pose (arms).
+    pub world_from_tcp: Option<nalgebra::Isometry3<f64>>,
+    /// Whether its reach volume is shown.
+    pub reach_shown: bool,
+}
+
+/// A read-only snapshot of the operator's state: everything a renderer or a UI draws. Front
+/// ends read it and change the state only through [`Operator::apply`].
+#[derive(Debug, Clone)]
+pub struct OperatorView {
+    /// The scene as drawn (without a robot that is being moved: its ghost stands for it).
+    pub scene: Scene,
+    /// Robot poses that differ from the scene's (the animation while the twin executes).
+    pub robot_states: HashMap<String, RobotState>,
+    /// Everything drawn over the scene: preview, waypoints, groundings, reach, the ghost.
+    pub overlays: Overlays,
+    /// The selected robot.
+    pub selected: Option<SelectedRobot>,
+    /// The placement ghost.
+    pub placement: Option<Placement>,
+    /// Taught waypoints (or the language plan's), refused ones with their reasons.
+    pub waypoints: Vec<TaughtPoint>,
+    /// The plan on screen.
+    pub plan: PlanStatus,
+    /// Reasons of the last validation (skipped conditions left out).
+    pub reasons: Vec<RejectionReason>,
+    /// Grounding hits of the last language plan.
+    pub groundings: Vec<GroundingMarker>,
+    /// Status lines, newest last.
+    pub messages: Vec<(Level, String)>,
+    /// Whether the twin executes.
+    pub executing: bool,
+    /// The command waiting for the gateway.
+    pub pending_command: Option<String>,
+    /// The gateway's URL (`None`: the embedded interpreter).
+    pub gateway_url: Option<String>,
+    /// Executions finished so far.
+    pub executions_done: usize,
+    /// How the last execution ended.
+    pub last_execution: Option<ExecutionEnd>,
+    /// The last plan executed to the end, as an episode (what a save writes).
+    pub last_episode: Option<Episode>,
+    /// The loaded episode (what a replay replays).
+    pub loaded_episode: Option<Episode>,
+}
+
+impl OperatorView {
+    /// The error lines (a script fails on any).
+    pub fn errors(&self) -> Vec<&str> {
+        self.messages
+            .iter()
+            .filter(|(l, _)| *l == Level::Error)
+            .map(|(_, t)| t.as_str())
+            .collect()
+    }
+}
+
+impl Operator {
+    /// A read-only snapshot of the state, for drawing and UIs.
+    pub fn view(&self) -> OperatorView {
+        let plan = match &self.stage {
+            PlanStage::None => PlanStatus::None,
+            PlanStage::Validated(v) => PlanStatus::Validated {
+                robot: v.plan().robot_id.clone(),
+                duration_s: v.preview().duration_s(),
+            },
+            PlanStage::Rejected(r) => PlanStatus::Rejected {
+                robot: r.plan().robot_id.clone(),
+            },
+            PlanStage::Executing(robot) => PlanStatus::Executing {
+                robot: robot.clone(),
+            },
+        };
+        let selected = self.selected_robot().map(|r| {
+            let joints = self.joints.get(&r.id).cloned().unwrap_or_default();
+            let joint_positions = match &self.pipeline {
+                Some(p) => p.scene_model().current_joints(r),
+                None => r.joint_positions.clone(),
+            };
+            SelectedRobot {
+                robot: r.clone(),
+                joints,
+                joint_positions,
+                world_from_tcp: self.tool_pose(&r.id),
+                reach_shown: self.reach_shown.contains(&r.id),
+            }
+        });
+        OperatorView {
+            scene: self.drawn_scene().into_owned(),
+            robot_states: self.robot_states(),
+            overlays: self.overlays(),
+            selected,
+            placement: self.placement.clone(),
+            waypoints: self.waypoints.clone(),
+            plan,
+            reasons: self.reasons.clone(),
+            groundings: self.groundings.clone(),
+            messages: self.messages.clone(),
+            executing: self.executing(),
+            pending_command: self.pending.as_ref().map(|p| p.command.clone()),
+            gateway_url: self.gateway_url.clone(),
+            executions_done: self.executions_done,
+            last_execution: self.last_execution.clone(),
+            last_episode: self.last_episode.clone(),
+            loaded_episode: self.loaded_episode.clone(),
+        }
+    }
+
+    /// Everything drawn over the scene now.
+    pub fn overlays(&self) -> Overlays {
         let mut o = match &self.stage {
             PlanStage::Validated(v) => preview_overlays(v.preview(), &self.scene),
             PlanStage::Rejected(r) => rejection_overlays(r.plan(), r.report(), &self.scene),
@@ -140,7 +294,7 @@ impl AppState {
                 Some(reason) => o.waypoints.push(WaypointMarker {
                     world: w.world,
                     state: WaypointState::Rejected {
-                        reason: reason.clone(),
+                        reason: reason.to_string(),
                     },
                     label: None,
                 }),
@@ -154,7 +308,7 @@ impl AppState {
             }
         }
         if accepted.len() > 1
-            && !matches!(self.stage, PlanStage::Executing | PlanStage::Rejected(_))
+            && !matches!(self.stage, PlanStage::Executing(_) | PlanStage::Rejected(_))
         {
             o.polylines.push(Polyline {
                 points: accepted,
@@ -163,28 +317,26 @@ impl AppState {
         }
         o.grounding_markers = self.groundings.clone();
         o.image_boxes = self.image_boxes.clone();
-        let ids: Vec<String> = self.reach_shown.iter().cloned().collect();
-        for id in ids {
-            if let Some((centre, radius)) = self.reach_shell(&id) {
+        for id in &self.reach_shown {
+            if let Some((centre, radius)) = self.reach_shell(id) {
                 o.reach_volumes.push(ReachVolume::Shell { centre, radius });
             }
         }
         if let Some(p) = &self.placement {
             o.placement = Some(PlacementGhost {
                 model: p.model.clone(),
-                world_from_base: p.pose(),
+                world_from_base: p.world_from_base(),
                 valid: p.problem.is_none(),
-                note: Some(
-                    p.problem
-                        .clone()
-                        .unwrap_or_else(|| p.surface.clone().unwrap_or_else(|| "floor".into())),
-                ),
+                note: Some(match &p.problem {
+                    Some(problem) => problem.to_string(),
+                    None => p.surface.clone().unwrap_or_else(|| "floor".into()),
+                }),
             });
         }
         o
     }
 
-    /// Robot poses this frame: the animation while executing, else the scene's.
+    /// Robot poses now: the animation while executing (the scene's otherwise).
     pub fn robot_states(&self) -> HashMap<String, RobotState> {
         let mut states = self.animation.clone();
         if let Some(p) = &self.placement

@@ -1,348 +1,602 @@
-//! The operator workflow on the desktop state, without a window: placement (refused and
-//! accepted), teaching with a refused waypoint, the language path with an edit, confirm and
-//! execution on the twin, TCP jog, episodes saved, loaded and replayed after repositioning.
-//! Everything goes through the pipeline session the state holds.
+//! The operator workflow as data: every `tests/workflows/*.json` case is an operator script
+//! (the `operator_script` format) with its expected outcome — per step, `"ok"`, the outcome's
+//! kind or the refusal's kind (and the rejection reason a refused jog carries), plus facts
+//! checked after a step or at the end (robot placed, tool where it should be, episode
+//! recorded, overlays drawn, ...). One harness performs every step through
+//! `Operator::apply`, without a window.
+//!
+//! Case format (`schema_version` 1, unknown fields refused):
+//! `{"schema_version": 1, "scene": "reference" | "default", "gateway": URL?,
+//!   "script": <operator_script>, "expect": [<step expectation>, ...], "facts": [<fact>, ...]}`
+//! where a step expectation is `"ok"` or `{"outcome"?: kind, "refused"?: kind, "reason"?:
+//! reason, "facts"?: [...]}` and a fact is one of [`Fact`]'s variants (snake_case).
 
-use std::path::Path;
-use std::time::{Duration, Instant};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
-use nalgebra::Point3;
-use orcestra_operator::AppState;
-use orcestra_operator::PlanStage;
-use orcestra_plan::{RobotModel, Scene};
+use nalgebra::{Isometry3, Point3};
+use orcestra_operator::{Operator, OperatorError, OperatorStep, OperatorView, StepOutcome};
+use orcestra_plan::{Camera, OperatorScript, Scene};
+use serde::Deserialize;
 
-fn state() -> AppState {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../orcestra-render/tests/reference/reference_scene.json");
-    let scene: Scene = orcestra_plan::io::load(&path).unwrap();
-    AppState::new(scene, None).unwrap()
+/// One workflow case.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    schema_version: u32,
+    /// `reference` (the render crate's frozen copy of the default scene) or `default` (the
+    /// embedded default scene).
+    scene: String,
+    /// Language commands go to this gateway (pending until an `accept_response` step).
+    #[serde(default)]
+    gateway: Option<String>,
+    script: serde_json::Value,
+    expect: Vec<StepExpect>,
+    #[serde(default)]
+    facts: Vec<Fact>,
 }
 
-fn run_to_end(s: &mut AppState) {
-    let start = Instant::now();
-    while s.executing() {
-        assert!(
-            start.elapsed() < Duration::from_secs(300),
-            "execution did not finish"
-        );
-        s.poll_execution();
-        std::thread::sleep(Duration::from_millis(2));
+/// What one step must do.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum StepExpect {
+    /// `"ok"`: any outcome.
+    Ok(String),
+    /// Details.
+    Detailed(Detail),
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Detail {
+    /// The outcome's kind (`StepOutcome::kind`).
+    #[serde(default)]
+    outcome: Option<String>,
+    /// The refusal's kind (`OperatorError::kind`).
+    #[serde(default)]
+    refused: Option<String>,
+    /// The rejection reason a refused jog carries (its serde tag, e.g. `collision`).
+    #[serde(default)]
+    reason: Option<String>,
+    /// Facts that hold right after the step.
+    #[serde(default)]
+    facts: Vec<Fact>,
+}
+
+/// A fact about the operator's state.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+enum Fact {
+    /// A robot with this id is in the scene.
+    RobotExists(String),
+    /// Joint `index` of `robot` is `value` (± `tolerance`).
+    Joint {
+        robot: String,
+        index: usize,
+        value: f64,
+        tolerance: f64,
+    },
+    /// The robot's tool is at `position` (world, ± `tolerance` m).
+    ToolNear {
+        robot: String,
+        position: [f64; 3],
+        tolerance: f64,
+    },
+    /// The robot's tool moved by `delta` since the script began (± `tolerance` m).
+    ToolMoved {
+        robot: String,
+        delta: [f64; 3],
+        tolerance: f64,
+    },
+    /// The robot's base is at `position` (x, y; ± `tolerance` m).
+    BaseNear {
+        robot: String,
+        position: [f64; 2],
+        tolerance: f64,
+    },
+    /// The robot's base height lies in `[min, max]`.
+    BaseZ { robot: String, min: f64, max: f64 },
+    /// The placement ghost: its base height in `[z_min, z_max]`, on `surface` (`null`: the
+    /// floor), with or without a problem.
+    Ghost {
+        z_min: f64,
+        z_max: f64,
+        #[serde(default)]
+        surface: Option<String>,
+        problem: bool,
+    },
+    /// The robot's reach shell radius lies in `[min, max]`.
+    ReachRadius { robot: String, min: f64, max: f64 },
+    /// The plan on screen: `none`, `validated`, `rejected` or `executing`.
+    Plan(String),
+    /// Whether the twin executes.
+    Executing(bool),
+    /// Executions finished.
+    ExecutionsDone(usize),
+    /// Whether an executed plan is recorded as an episode.
+    LastEpisode(bool),
+    /// The loaded episode's waypoints are the recorded one's.
+    LoadedEpisodeIsLast,
+    /// Which taught waypoints are refused, in order.
+    WaypointsRefused(Vec<bool>),
+    /// Waypoint `index` is at `position` (± `tolerance` m).
+    WaypointNear {
+        index: usize,
+        position: [f64; 3],
+        tolerance: f64,
+    },
+    /// Waypoint `index` moved by `delta` (x, y) since step `step` (1-based) was performed.
+    WaypointMovedSince {
+        step: usize,
+        index: usize,
+        delta: [f64; 2],
+        tolerance: f64,
+    },
+    /// Every waypoint lies on the floor.
+    WaypointsOnFloor,
+    /// At least this many grounding markers.
+    GroundingsAtLeast(usize),
+    /// The overlays draw ghost poses along a preview.
+    OverlayGhosts(bool),
+    /// The overlays draw a polyline of this kind (`tcp_trail`, `spline`, `route`).
+    OverlayPolyline(String),
+    /// The overlays draw a refused (red) waypoint marker.
+    OverlayRefusedMarker(bool),
+    /// The number of image-space boxes drawn over the sent view.
+    ImageBoxes(usize),
+    /// An image-space box contains where the object `label` projects in the view looking
+    /// from `eye` at `target` at `size`.
+    ImageBoxContains {
+        label: String,
+        eye: [f64; 3],
+        target: [f64; 3],
+        size: [u32; 2],
+    },
+    /// The scene's camera is the one sent with the last `accept_response` step.
+    SceneCameraIsSent,
+    /// The command waiting for the gateway (`null`: none).
+    PendingCommand(Option<String>),
+    /// An error status line contains this text.
+    ErrorContains(String),
+    /// No error status line.
+    NoErrors,
+    /// The validated preview renders to a PNG with ghost poses and at least this many
+    /// colours.
+    PreviewPngColours(usize),
+}
+
+struct Harness {
+    operator: Operator,
+    tools_at_start: HashMap<String, Isometry3<f64>>,
+    waypoints_after: Vec<Vec<Point3<f64>>>,
+    sent_camera: Option<Camera>,
+    name: String,
+}
+
+fn scene(name: &str) -> Scene {
+    match name {
+        "reference" => {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../orcestra-render/tests/reference/reference_scene.json");
+            orcestra_plan::io::load(&path).unwrap_or_else(|e| panic!("{e}"))
+        }
+        "default" => orcestra_plan::default_scene(),
+        other => panic!("unknown scene `{other}`"),
     }
-    assert!(s.errors().is_empty(), "errors: {:?}", s.errors());
 }
 
-#[test]
-fn bases_and_humanoids_stand_on_their_wheels_and_feet_as_the_twin_places_them() {
-    let mut s = state();
-    // The scene places the Scout by its footprint (z = 0): the state shows it on its wheels.
-    let scout = s
-        .scene
-        .robot("scout")
-        .unwrap()
-        .world_from_base
-        .translation
-        .z;
-    assert!(scout > 0.1, "Scout base {scout} m above the floor");
-    // A G1 ghost on the floor stands on its feet, pelvis about 0.79 m up; a UR3 ghost on a
-    // table stands on its base.
-    s.begin_placement(RobotModel::G1);
-    s.update_placement(-1.0, -1.0, 0.0);
-    let z = s.placement.as_ref().unwrap().position[2];
-    assert!((0.6..1.0).contains(&z), "G1 pelvis at {z} m");
-    s.begin_placement(RobotModel::Ur3);
-    s.update_placement(0.45, -0.25, 0.0);
-    let z = s.placement.as_ref().unwrap().position[2];
-    assert!((z - 0.75).abs() < 1e-9, "UR3 base on the table top: {z}");
+fn near(a: &[f64], b: &[f64], tolerance: f64) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tolerance)
 }
 
-#[test]
-fn placement_is_refused_on_another_robot_and_lands_on_tables() {
-    let mut s = state();
-    s.begin_placement(RobotModel::Ur3);
-    s.update_placement(0.0, 0.25, 0.0);
-    assert!(
-        s.placement.as_ref().unwrap().problem.is_some(),
-        "on top of the existing UR3"
-    );
-    assert!(s.confirm_placement().is_err());
-    s.update_placement(0.45, -0.25, 0.3);
-    let p = s.placement.clone().unwrap();
-    assert_eq!(p.surface.as_deref(), Some("table_a"));
-    assert!(
-        (p.position[2] - 0.75).abs() < 1e-9,
-        "stands on the table top"
-    );
-    let id = s.confirm_placement().unwrap();
-    assert_eq!(id, "ur3_2");
-    assert!(s.scene.robot("ur3_2").is_some());
-    let (_, radius) = s.reach_shell("ur3_2").unwrap();
-    assert!(radius > 0.4 && radius < 0.8, "{radius}");
+/// Where a case's relative file names (episodes, screenshots) go: a private folder.
+fn work_dir(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("orcestra-workflow-{}-{name}", std::process::id()))
 }
 
-#[test]
-fn taught_plan_refuses_unreachable_waypoints_then_executes() {
-    let mut s = state();
-    s.select("ur3").unwrap();
-    let tool = s.tool_pose("ur3").unwrap().translation.vector;
-    for d in [[-0.03, -0.06, -0.06], [-0.05, 0.08, -0.1]] {
-        s.add_waypoint(Point3::new(tool.x + d[0], tool.y + d[1], tool.z + d[2]))
-            .unwrap();
+/// Makes relative paths of file steps point into the case's private folder.
+fn localise(step: OperatorStep, dir: &Path) -> OperatorStep {
+    let put = |p: String| dir.join(p).to_string_lossy().into_owned();
+    match step {
+        OperatorStep::SaveEpisode(p) => OperatorStep::SaveEpisode(put(p)),
+        OperatorStep::LoadEpisode(p) => OperatorStep::LoadEpisode(put(p)),
+        OperatorStep::Screenshot(p) => OperatorStep::Screenshot(put(p)),
+        other => other,
     }
-    s.add_waypoint(Point3::new(3.0, 3.0, 1.0)).unwrap();
-    assert!(s.waypoints[2].refused.is_some(), "far waypoint refused");
-    assert!(s.waypoints[..2].iter().all(|w| w.refused.is_none()));
-    s.preview().unwrap();
-    assert!(
-        matches!(s.stage, PlanStage::Validated(_)),
-        "{:?}",
-        s.reasons
-    );
-    let overlays = s.overlays();
-    assert!(!overlays.ghosts.is_empty() && !overlays.polylines.is_empty());
-    assert!(
-        overlays
-            .waypoints
-            .iter()
-            .any(|w| matches!(w.state, orcestra_render::WaypointState::Rejected { .. }))
-    );
-    s.confirm().unwrap();
-    // While the twin executes, the scene is not edited under it and nothing is recorded yet.
-    assert!(s.executing());
-    assert!(s.begin_move("kr600").is_err());
-    assert!(s.select("scout").is_err());
-    assert!(s.confirm_placement().is_err());
-    assert!(
-        s.last_episode.is_none(),
-        "recorded only once executed to the end"
-    );
-    run_to_end(&mut s);
-    assert_eq!(s.executions_done, 1);
-    assert!(s.last_episode.is_some());
-    let after = s.tool_pose("ur3").unwrap().translation.vector;
-    let target = Point3::new(tool.x - 0.05, tool.y + 0.08, tool.z - 0.1);
-    assert!(
-        (Point3::from(after) - target).norm() < 0.01,
-        "the twin ended at the last waypoint: {after:?}"
-    );
 }
 
-#[test]
-fn language_plan_is_edited_confirmed_saved_and_replayed_after_moving() {
-    let mut s = state();
-    s.run_command("move the gripper to the orange cube, then to the black box")
-        .unwrap();
-    assert!(!s.groundings.is_empty(), "groundings shown");
-    assert!(
-        matches!(s.stage, PlanStage::Validated(_)),
-        "{:?}",
-        s.reasons
-    );
-    let first = s.waypoints[0].world;
-    let moved = [first.x, first.y, first.z + 0.02];
-    s.edit_waypoint(0, moved).unwrap();
-    assert!((s.waypoints[0].world.z - moved[2]).abs() < 1e-12);
-    assert!(matches!(
-        s.stage,
-        PlanStage::Validated(_) | PlanStage::Rejected(_)
-    ));
-    if !matches!(s.stage, PlanStage::Validated(_)) {
-        panic!("the edited plan should still validate: {:?}", s.reasons);
+impl Harness {
+    fn check(&self, fact: &Fact, view: &OperatorView, at: &str) {
+        let name = &self.name;
+        macro_rules! fail {
+            ($what:expr) => {
+                panic!("{name}: {at}: {fact:?}: {}", $what)
+            };
+        }
+        let robot = |id: &str| {
+            view.scene
+                .robot(id)
+                .cloned()
+                .unwrap_or_else(|| fail!(format!("no robot `{id}`")))
+        };
+        let tool = |id: &str| {
+            self.operator
+                .tool_pose(id)
+                .unwrap_or_else(|| fail!("no tool pose"))
+        };
+        match fact {
+            Fact::RobotExists(id) => {
+                robot(id);
+            }
+            Fact::Joint {
+                robot: id,
+                index,
+                value,
+                tolerance,
+            } => {
+                let q = robot(id).joint_positions;
+                if !q
+                    .get(*index)
+                    .is_some_and(|v| (v - value).abs() <= *tolerance)
+                {
+                    fail!(format!("joints {q:?}"));
+                }
+            }
+            Fact::ToolNear {
+                robot: id,
+                position,
+                tolerance,
+            } => {
+                let p = tool(id).translation.vector;
+                if !near(p.as_slice(), position, *tolerance) {
+                    fail!(format!("tool at {p:?}"));
+                }
+            }
+            Fact::ToolMoved {
+                robot: id,
+                delta,
+                tolerance,
+            } => {
+                let start = self.tools_at_start[id].translation.vector;
+                let moved = tool(id).translation.vector - start;
+                if !near(moved.as_slice(), delta, *tolerance) {
+                    fail!(format!("tool moved by {moved:?}"));
+                }
+            }
+            Fact::BaseNear {
+                robot: id,
+                position,
+                tolerance,
+            } => {
+                let p = robot(id).world_from_base.translation.vector;
+                if (p.x - position[0]).hypot(p.y - position[1]) > *tolerance {
+                    fail!(format!("base at {p:?}"));
+                }
+            }
+            Fact::BaseZ {
+                robot: id,
+                min,
+                max,
+            } => {
+                let z = robot(id).world_from_base.translation.z;
+                if !(*min..=*max).contains(&z) {
+                    fail!(format!("base z {z}"));
+                }
+            }
+            Fact::Ghost {
+                z_min,
+                z_max,
+                surface,
+                problem,
+            } => {
+                let g = view.placement.as_ref().unwrap_or_else(|| fail!("no ghost"));
+                let ok = (*z_min..=*z_max).contains(&g.position[2])
+                    && g.surface == *surface
+                    && g.problem.is_some() == *problem;
+                if !ok {
+                    fail!(format!("ghost {g:?}"));
+                }
+            }
+            Fact::ReachRadius {
+                robot: id,
+                min,
+                max,
+            } => {
+                let (_, r) = self
+                    .operator
+                    .reach_shell(id)
+                    .unwrap_or_else(|| fail!("no reach shell"));
+                if !(*min..=*max).contains(&r) {
+                    fail!(format!("radius {r}"));
+                }
+            }
+            Fact::Plan(name) => {
+                let now = match &view.plan {
+                    orcestra_operator::PlanStatus::None => "none",
+                    orcestra_operator::PlanStatus::Validated { .. } => "validated",
+                    orcestra_operator::PlanStatus::Rejected { .. } => "rejected",
+                    orcestra_operator::PlanStatus::Executing { .. } => "executing",
+                };
+                if now != name {
+                    fail!(format!("plan is {now}; reasons {:?}", view.reasons));
+                }
+            }
+            Fact::Executing(b) => {
+                if view.executing != *b {
+                    fail!(format!("executing: {}", view.executing));
+                }
+            }
+            Fact::ExecutionsDone(n) => {
+                if view.executions_done != *n {
+                    fail!(format!("{} done", view.executions_done));
+                }
+            }
+            Fact::LastEpisode(b) => {
+                if view.last_episode.is_some() != *b {
+                    fail!(format!("last episode: {:?}", view.last_episode.is_some()));
+                }
+            }
+            Fact::LoadedEpisodeIsLast => {
+                let (Some(l), Some(e)) = (&view.loaded_episode, &view.last_episode) else {
+                    fail!("no loaded or no recorded episode")
+                };
+                if l.waypoints != e.waypoints {
+                    fail!("waypoints differ");
+                }
+            }
+            Fact::WaypointsRefused(refused) => {
+                let now: Vec<bool> = view.waypoints.iter().map(|w| w.refused.is_some()).collect();
+                if now != *refused {
+                    fail!(format!("{:?}", view.waypoints));
+                }
+            }
+            Fact::WaypointNear {
+                index,
+                position,
+                tolerance,
+            } => {
+                let w = view
+                    .waypoints
+                    .get(*index)
+                    .unwrap_or_else(|| fail!("no such waypoint"));
+                if !near(w.world.coords.as_slice(), position, *tolerance) {
+                    fail!(format!("waypoint at {:?}", w.world));
+                }
+            }
+            Fact::WaypointMovedSince {
+                step,
+                index,
+                delta,
+                tolerance,
+            } => {
+                let then = self.waypoints_after[step - 1][*index];
+                let now = view.waypoints[*index].world;
+                let d = now - then;
+                if !near(&[d.x, d.y], delta, *tolerance) {
+                    fail!(format!("moved by {d:?}"));
+                }
+            }
+            Fact::WaypointsOnFloor => {
+                let floor = view.scene.floor.height;
+                if !view
+                    .waypoints
+                    .iter()
+                    .all(|w| w.world.z == floor && w.refused.is_none())
+                {
+                    fail!(format!("{:?}", view.waypoints));
+                }
+            }
+            Fact::GroundingsAtLeast(n) => {
+                if view.groundings.len() < *n {
+                    fail!(format!("{:?}", view.groundings));
+                }
+            }
+            Fact::OverlayGhosts(b) => {
+                if view.overlays.ghosts.is_empty() == *b {
+                    fail!(format!("{} ghosts", view.overlays.ghosts.len()));
+                }
+            }
+            Fact::OverlayPolyline(kind) => {
+                let kinds: Vec<String> = view
+                    .overlays
+                    .polylines
+                    .iter()
+                    .map(|p| format!("{:?}", p.kind))
+                    .collect();
+                let wanted = kind.replace('_', "");
+                if !kinds.iter().any(|k| k.eq_ignore_ascii_case(&wanted)) {
+                    fail!(format!("polylines {kinds:?}"));
+                }
+            }
+            Fact::OverlayRefusedMarker(b) => {
+                let any =
+                    view.overlays.waypoints.iter().any(|w| {
+                        matches!(w.state, orcestra_render::WaypointState::Rejected { .. })
+                    });
+                if any != *b {
+                    fail!(format!("refused marker: {any}"));
+                }
+            }
+            Fact::ImageBoxes(n) => {
+                if view.overlays.image_boxes.len() != *n {
+                    fail!(format!("{:?}", view.overlays.image_boxes));
+                }
+            }
+            Fact::ImageBoxContains {
+                label,
+                eye,
+                target,
+                size,
+            } => {
+                let camera =
+                    orcestra_render::ViewCamera::look_at(Point3::from(*eye), Point3::from(*target));
+                let object = view
+                    .scene
+                    .objects
+                    .iter()
+                    .find(|o| &o.label == label)
+                    .unwrap_or_else(|| fail!("no such object"));
+                let size = (size[0], size[1]);
+                let ([x, y], _) = camera
+                    .project(&object.world_grasp_point(), size)
+                    .unwrap_or_else(|| fail!("not in view"));
+                let (fx, fy) = (
+                    (x / f64::from(size.0)) as f32,
+                    (y / f64::from(size.1)) as f32,
+                );
+                let inside =
+                    view.overlays.image_boxes.iter().any(|b| {
+                        b.min[0] <= fx && fx <= b.max[0] && b.min[1] <= fy && fy <= b.max[1]
+                    });
+                if !inside {
+                    fail!(format!("({fx}, {fy}) in {:?}", view.overlays.image_boxes));
+                }
+            }
+            Fact::SceneCameraIsSent => {
+                if self.operator.scene().camera != self.sent_camera {
+                    fail!(format!("{:?}", self.operator.scene().camera));
+                }
+            }
+            Fact::PendingCommand(c) => {
+                if view.pending_command != *c {
+                    fail!(format!("{:?}", view.pending_command));
+                }
+            }
+            Fact::ErrorContains(text) => {
+                if !view.errors().iter().any(|e| e.contains(text.as_str())) {
+                    fail!(format!("{:?}", view.errors()));
+                }
+            }
+            Fact::NoErrors => {
+                if !view.errors().is_empty() {
+                    fail!(format!("{:?}", view.errors()));
+                }
+            }
+            Fact::PreviewPngColours(n) => self.preview_png(*n, &format!("{name}: {at}")),
+        }
     }
-    s.confirm().unwrap();
-    run_to_end(&mut s);
-    let episode = s
-        .last_episode
-        .clone()
-        .expect("an episode of the executed plan");
-    let dir = std::env::temp_dir().join(format!("orcestra-desktop-wf-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("episode.json");
-    s.save_episode(&file).unwrap();
-    s.load_episode(&file).unwrap();
+
+    fn preview_png(&self, colours: usize, at: &str) {
+        let fail = |what: String| -> String { format!("{at}: preview PNG: {what}") };
+        let v = self
+            .operator
+            .validated()
+            .unwrap_or_else(|| panic!("{}", fail("nothing validated".into())));
+        let out = work_dir(&self.name).join("preview.png");
+        let scene = self.operator.scene();
+        let overlays = orcestra_operator::preview_overlays(v.preview(), scene);
+        let stats =
+            orcestra_operator::render_overlays_png(scene, None, &overlays, None, (320, 240), &out)
+                .unwrap_or_else(|e| panic!("{}", fail(e.to_string())));
+        if stats.frame.translucent == 0 {
+            panic!("{}", fail(format!("no ghost poses drawn: {stats:?}")));
+        }
+        let image = orcestra_render::RgbaImage::load_png(&out)
+            .unwrap_or_else(|e| panic!("{}", fail(e.to_string())));
+        if image.distinct_colours() < colours {
+            panic!("{}", fail(format!("{} colours", image.distinct_colours())));
+        }
+    }
+}
+
+fn reason_tag(e: &OperatorError) -> Option<String> {
+    let reason = e.reason()?;
+    let value = serde_json::to_value(reason).ok()?;
+    value.get("reason")?.as_str().map(str::to_owned)
+}
+
+fn run_case(path: &Path) {
+    let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+    let text = std::fs::read_to_string(path).unwrap();
+    let case: Case = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_eq!(case.schema_version, 1, "{name}");
+    let script: OperatorScript =
+        orcestra_plan::io::from_json_str(&case.script.to_string(), &format!("{name}.script"))
+            .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
-        s.loaded_episode.as_ref().unwrap().waypoints,
-        episode.waypoints
+        script.steps.len(),
+        case.expect.len(),
+        "{name}: one expectation per step"
     );
-    // Reposition the UR3 by 5 cm and replay: the waypoints move with its base.
-    let base = s
-        .scene
-        .robot(&episode.robot_id)
-        .unwrap()
-        .world_from_base
-        .translation
-        .vector;
-    s.begin_move(&episode.robot_id).unwrap();
-    s.update_placement(base.x + 0.05, base.y, 0.0);
-    s.confirm_placement().unwrap();
-    s.replay_episode().unwrap();
-    let shifted = s.waypoints[0].world - Point3::from(moved);
-    assert!(
-        (shifted.x - 0.05).abs() < 1e-6 && shifted.y.abs() < 1e-6,
-        "{shifted:?}"
-    );
+    let dir = work_dir(&name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut operator = Operator::new(scene(&case.scene), None).unwrap_or_else(|e| panic!("{e}"));
+    operator.set_gateway(case.gateway.clone());
+    operator.set_fast_playback(true);
+    let tools_at_start = operator
+        .scene()
+        .robots
+        .iter()
+        .filter_map(|r| Some((r.id.clone(), operator.tool_pose(&r.id)?)))
+        .collect();
+    let mut h = Harness {
+        operator,
+        tools_at_start,
+        waypoints_after: Vec::new(),
+        sent_camera: None,
+        name: name.clone(),
+    };
+    for (i, (step, expect)) in script.steps.into_iter().zip(&case.expect).enumerate() {
+        let at = format!("step {} {step:?}", i + 1);
+        if let OperatorStep::AcceptResponse { camera, .. } = &step {
+            h.sent_camera = camera.as_deref().cloned();
+        }
+        let result = h.operator.apply(localise(step, &dir));
+        let detail = match expect {
+            StepExpect::Ok(s) if s == "ok" => &Detail::default(),
+            StepExpect::Ok(s) => panic!("{name}: {at}: expectation `{s}` (write \"ok\")"),
+            StepExpect::Detailed(d) => d,
+        };
+        match (&result, &detail.refused) {
+            (Ok(outcome), None) => {
+                if let Some(kind) = &detail.outcome {
+                    assert_eq!(outcome.kind(), kind, "{name}: {at}: {outcome:?}");
+                }
+            }
+            (Err(e), Some(kind)) => {
+                assert_eq!(e.kind(), kind, "{name}: {at}: {}", e.chain());
+                if let Some(reason) = &detail.reason {
+                    assert_eq!(
+                        reason_tag(e).as_deref(),
+                        Some(reason.as_str()),
+                        "{name}: {at}: {e:?}"
+                    );
+                }
+            }
+            (Ok(outcome), Some(kind)) => {
+                panic!("{name}: {at}: expected a `{kind}` refusal, got {outcome:?}")
+            }
+            (Err(e), None) => panic!("{name}: {at}: refused: {} ({})", e.chain(), e.kind()),
+        }
+        if matches!(result, Ok(StepOutcome::Executed(_))) {
+            assert!(!h.operator.executing(), "{name}: {at}");
+        }
+        let view = h.operator.view();
+        h.waypoints_after
+            .push(view.waypoints.iter().map(|w| w.world).collect());
+        for fact in &detail.facts {
+            h.check(fact, &view, &at);
+        }
+    }
+    let view = h.operator.view();
+    for fact in &case.facts {
+        h.check(fact, &view, "at the end");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
-fn a_gateway_answer_for_the_sent_view_grounds_in_that_view_and_boxes_its_groundings() {
-    let mut s = state();
-    s.gateway_url = Some("http://127.0.0.1:9".into());
-    let command = "move the gripper to the orange cube, then to the black box";
-    s.request_command(command).unwrap();
-    assert_eq!(s.pending_command.as_deref(), Some(command));
-    assert!(s.request_command("again").is_err(), "one request at a time");
-    // What the front end sends: the scene with the view's camera. A gateway without a VLM
-    // answers with the embedded interpreter, from that camera.
-    let view = orcestra_render::ViewCamera::look_at(
-        Point3::new(1.3, -1.0, 1.6),
-        Point3::new(0.3, 0.3, 0.8),
-    );
-    let camera = view.to_scene_camera((800, 600)).unwrap();
-    let mut sent = s.scene.clone();
-    sent.camera = Some(camera.clone());
-    let response = orcestra_interpreter::interpret(command, &sent).unwrap();
-    s.accept_response(command, &response, Some(camera.clone()))
-        .unwrap();
-    assert!(s.pending_command.is_none());
-    assert_eq!(
-        s.scene.camera.as_ref(),
-        Some(&camera),
-        "grounds in the sent view"
-    );
-    let PlanStage::Validated(_) = &s.stage else {
-        panic!("{:?}", s.reasons)
-    };
-    assert_eq!(s.image_boxes.len(), 2, "one box per grounding");
-    // The orange cube's box contains where the cube projects in the view.
-    let cube = s
-        .scene
-        .objects
-        .iter()
-        .find(|o| o.label == "orange cube")
-        .unwrap();
-    let ([x, y], _) = view.project(&cube.world_grasp_point(), (800, 600)).unwrap();
-    let (fx, fy) = ((x / 800.0) as f32, (y / 600.0) as f32);
-    assert!(
-        s.image_boxes
-            .iter()
-            .any(|b| b.min[0] <= fx && fx <= b.max[0] && b.min[1] <= fy && fy <= b.max[1]),
-        "({fx}, {fy}) in {:?}",
-        s.image_boxes
-    );
-    assert!(!s.overlays().image_boxes.is_empty());
-    // A failed request proposes nothing and says why.
-    s.request_command(command).unwrap();
-    s.command_failed("connection refused");
-    assert!(s.pending_command.is_none());
-    assert!(s.errors().iter().any(|e| e.contains("connection refused")));
-}
-
-#[test]
-fn a_joint_jog_into_the_table_is_refused_and_a_free_one_moves_the_arm() {
-    let mut s = state();
-    // UR3 on table_a: a small shoulder pan is free.
-    s.set_joint("ur3", 0, 0.3).unwrap();
-    assert!((s.scene.robot("ur3").unwrap().joint_positions[0] - 0.3).abs() < 1e-12);
-    // Shoulder lift and elbow folded down drive the forearm through the table top.
-    s.set_joint("ur3", 2, 0.0).unwrap();
-    let before = s.scene.robot("ur3").unwrap().joint_positions.clone();
-    let err = s.set_joint("ur3", 1, 1.4).unwrap_err();
-    assert!(err.contains("would hit"), "{err}");
-    assert_eq!(
-        s.scene.robot("ur3").unwrap().joint_positions,
-        before,
-        "a refused jog leaves the arm where it was"
-    );
-    assert!(s.set_joint("ur3", 1, f64::NAN).is_err());
-    // Robots that stand on the floor can still jog: standing is not a collision.
-    s.set_joint("g1", 0, 0.05)
-        .unwrap_or_else(|e| panic!("G1 jog: {e}"));
-    s.set_joint("scout", 0, 0.5)
-        .unwrap_or_else(|e| panic!("Scout wheel jog: {e}"));
-    assert!(s.set_joint("ur3", 17, 0.0).is_err());
-}
-
-#[test]
-fn tcp_jog_moves_the_tool() {
-    let mut s = state();
-    s.select("ur3").unwrap();
-    let before = s.tool_pose("ur3").unwrap().translation.vector;
-    s.jog_tcp([0.0, 0.0, 0.03], [0.0; 3]).unwrap();
-    run_to_end(&mut s);
-    let after = s.tool_pose("ur3").unwrap().translation.vector;
-    assert!(
-        (after.z - before.z - 0.03).abs() < 0.005,
-        "{before:?} → {after:?}"
-    );
-    assert!(
-        s.jog_tcp([5.0, 0.0, 0.0], [0.0; 3]).is_err(),
-        "a jog out of reach is refused"
-    );
-}
-
-#[test]
-fn a_validated_preview_renders_to_png() {
-    let mut s = state();
-    s.run_command("move the gripper to the orange cube, then to the black box")
-        .unwrap();
-    let PlanStage::Validated(v) = &s.stage else {
-        panic!("{:?}", s.reasons)
-    };
-    let out = std::env::temp_dir().join(format!("orcestra-preview-{}.png", std::process::id()));
-    let overlays = orcestra_operator::preview_overlays(v.preview(), &s.scene);
-    let stats =
-        orcestra_operator::render_overlays_png(&s.scene, None, &overlays, None, (320, 240), &out)
-            .unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        stats.frame.translucent > 0,
-        "ghost poses are drawn: {stats:?}"
-    );
-    let image = orcestra_render::RgbaImage::load_png(&out).unwrap();
-    assert!(image.distinct_colours() > 30);
-    let _ = std::fs::remove_file(&out);
-}
-
-#[test]
-fn scout_route_points_go_on_the_floor_and_preview_a_route() {
-    let mut s = state();
-    s.select("scout").unwrap();
-    s.add_waypoint(Point3::new(-1.5, -2.0, 0.7)).unwrap();
-    s.add_waypoint(Point3::new(-1.2, -1.5, 0.3)).unwrap();
-    assert!(
-        s.waypoints
-            .iter()
-            .all(|w| w.world.z == s.scene.floor.height && w.refused.is_none())
-    );
-    s.preview().unwrap();
-    let PlanStage::Validated(v) = &s.stage else {
-        panic!("{:?}", s.reasons)
-    };
-    assert!(matches!(
-        v.preview(),
-        orcestra_pipeline::Preview::Base { .. }
-    ));
-    let overlays = s.overlays();
-    assert!(
-        overlays
-            .polylines
-            .iter()
-            .any(|p| p.kind == orcestra_render::PathKind::Route)
-    );
-    assert!(
-        !overlays.ghosts.is_empty(),
-        "base ghosts along the predicted path"
-    );
-    s.confirm().unwrap();
-    run_to_end(&mut s);
-    let p = s
-        .scene
-        .robot("scout")
+fn every_workflow_case_runs_as_expected() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/workflows");
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
-        .world_from_base
-        .translation
-        .vector;
-    assert!(
-        (p.x + 1.2).hypot(p.y + 1.5) < 0.3,
-        "the Scout drove to the last point: {p:?}"
-    );
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    cases.sort();
+    assert!(cases.len() >= 8, "workflow cases: {cases:?}");
+    for case in &cases {
+        run_case(case);
+        eprintln!("workflow case {} ok", case.display());
+    }
 }

@@ -24,6 +24,7 @@ pub mod convert;
 mod error;
 mod exec;
 pub mod humanoid;
+mod jog;
 pub mod mobile;
 mod replay;
 mod report;

@@ -13,6 +13,7 @@
 
 pub mod episodes;
 pub mod feasible;
+mod jog;
 pub mod language;
 pub mod lifecycle;
 pub mod log;
@@ -27,7 +28,10 @@ pub use lifecycle::{
     Confirmed, LanguageEvidence, Proposal, Rejected, Validated, Validation, WaypointEdit,
     WaypointGrounding,
 };
+pub use jog::{Jog, TCP_JOG_MAX_JOINT_STEP_RAD};
 pub use log::{LogEntry, PlanId, SessionLog, Stage};
+/// Why the embedded interpreter did not understand a command ([`Pipeline::propose_command`]).
+pub use orcestra_interpreter::InterpretError;
 /// The twin and its reports, as front ends see them (built by [`Pipeline::build_twin`]).
 pub use orcestra_physics::{ExecutionOptions, ExecutionReport, ReplayReport, TwinWorld};
 pub use pipeline::{Cancellable, EditRefused, Editable, Execution, Pipeline, PipelineOptions};

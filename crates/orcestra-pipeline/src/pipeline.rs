@@ -169,6 +169,11 @@ impl Pipeline {
         &self.model
     }
 
+    /// The scene model, for in-place updates of the snapshot (jogs).
+    pub(crate) fn model_mut(&mut self) -> &mut SceneModel {
+        &mut self.model
+    }
+
     /// The session's options.
     pub fn options(&self) -> &PipelineOptions {
         &self.options

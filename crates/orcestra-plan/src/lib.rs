@@ -7,6 +7,7 @@
 //! versioned JSON with a generated JSON Schema. This crate depends on no other crate of
 //! orcestra.
 
+pub mod default_scene;
 pub mod episode;
 pub mod image;
 pub mod io;
@@ -20,6 +21,7 @@ pub mod trajectory;
 pub mod validation;
 pub mod vlm;
 
+pub use default_scene::default_scene;
 pub use episode::{Episode, EpisodeWaypoints, TcpWaypoint};
 pub use io::{Document, DocumentError};
 pub use plan::{MetricPlan, PlanMotion, PlanSource, WorldTcpTarget};

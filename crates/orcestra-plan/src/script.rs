@@ -1,6 +1,8 @@
 //! Operator scripts: a versioned list of operator steps (place a twin, teach, preview,
 //! confirm, wait for the execution, screenshot, ...) that a front end performs as if the
-//! operator did them. `orcestra desktop --script FILE` runs one under Xvfb in the tests.
+//! operator did them (`orcestra_operator::Operator::apply` performs each). `orcestra desktop
+//! --script FILE` runs one under Xvfb in the tests; the operator crate's workflow tests are
+//! scripts too.
 //!
 //! ```json
 //! {"schema_version": 1, "steps": [
@@ -58,6 +60,29 @@ pub enum OperatorStep {
         #[serde(default)]
         yaw: f64,
     },
+    /// Start placing a new robot of a catalogue model: its ghost appears (at the origin
+    /// until [`OperatorStep::AimPlacement`] moves it).
+    StartPlacement {
+        /// Catalogue key: `ur3`, `kr600_fortec`, `scout_v2`, `g1`.
+        model: String,
+    },
+    /// Start moving an existing robot (reposition): its ghost appears where it stands.
+    StartMove(String),
+    /// Move the placement ghost to `(x, y)` with `yaw` (the pointer moved, or a fine-tune):
+    /// it lands on the support there.
+    AimPlacement {
+        /// World x, m.
+        x: f64,
+        /// World y, m.
+        y: f64,
+        /// Yaw, rad.
+        #[serde(default)]
+        yaw: f64,
+    },
+    /// Place the ghost where it is (refused where it may not stand).
+    ConfirmPlacement,
+    /// Drop the placement ghost.
+    CancelPlacement,
     /// Select a robot by id.
     Select(String),
     /// Teach a waypoint `[x, y, z]` (world, m) for the selected robot (a route point on the
@@ -70,6 +95,11 @@ pub enum OperatorStep {
         /// New position, world, m.
         position: [f64; 3],
     },
+    /// Remove taught waypoint `index` (0-based, refused ones counted): a plan on screen is
+    /// cancelled (preview again).
+    RemoveWaypoint(usize),
+    /// Remove every taught waypoint and any plan.
+    ClearWaypoints,
     /// Jog one joint of a robot to a value (rad or m), within its limits.
     SetJoint {
         /// Robot id.
@@ -91,6 +121,24 @@ pub enum OperatorStep {
     Command(String),
     /// Show the reach volume of a robot.
     ShowReach(String),
+    /// Hide the reach volume of a robot.
+    HideReach(String),
+    /// A gateway's answer `R` to the pending command: grounded (through `camera`, the camera
+    /// of the view that was sent, when given), validated and previewed.
+    AcceptResponse {
+        /// The command it answers.
+        command: String,
+        /// The response.
+        response: Box<crate::VlmResponse>,
+        /// The camera of the image sent with the command.
+        #[serde(default)]
+        camera: Option<Box<crate::Camera>>,
+    },
+    /// The gateway could not answer the pending command (why): nothing is proposed.
+    GatewayFailed(String),
+    /// The front end's view moved: boxes drawn over the image sent with the last command no
+    /// longer line up and are dropped.
+    ViewMoved,
     /// TCP jog of the selected arm.
     JogTcp {
         /// Translation, world, m.

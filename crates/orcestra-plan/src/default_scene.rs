@@ -1,0 +1,40 @@
+//! The default scene (`assets/scenes/default.json`: all four robots, three tables, 14
+//! objects, a camera on the UR3's tables), embedded in the binary like the built-in URDFs,
+//! so that no front end (the headset least of all) needs a file to start from.
+
+use std::sync::OnceLock;
+
+use crate::Scene;
+
+/// The default scene file's text, embedded at build time.
+pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../assets/scenes/default.json");
+
+/// The default scene, parsed once (strictly, like any scene file) and cloned.
+///
+/// The embedded file is part of the build and checked by this crate's tests, so it always
+/// parses; should it ever not, the error names the embedded file's line and column.
+pub fn default_scene() -> Scene {
+    static SCENE: OnceLock<Scene> = OnceLock::new();
+    SCENE
+        .get_or_init(|| {
+            crate::io::from_json_str(DEFAULT_SCENE_JSON, "<embedded assets/scenes/default.json>")
+                .unwrap_or_else(|e| panic!("the embedded default scene does not load: {e}"))
+        })
+        .clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_embedded_default_scene_loads_and_equals_the_file() {
+        let scene = default_scene();
+        assert_eq!(scene.name, "default");
+        assert_eq!(scene.robots.len(), 4);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/scenes/default.json");
+        let from_file = crate::io::load_scene(&path).unwrap();
+        assert_eq!(scene, from_file, "the embedded scene is the file's content");
+    }
+}
