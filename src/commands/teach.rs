@@ -1,10 +1,13 @@
-//! `orcestra teach`: waypoints → spline → IK pre-solve → robot-relative episode on disk.
+//! `orcestra teach`: waypoints → spline → IK pre-solve → validation against the scene →
+//! robot-relative episode on disk.
 
 use std::path::PathBuf;
 
-use orcestra_kinematics::episode::{EpisodeSpec, teach_arm_episode, teach_base_episode};
-use orcestra_kinematics::ik::ArmKinematics;
-use orcestra_plan::{Embodiment, RobotModel, Scene, WorldTcpTarget, planar_pose};
+use nalgebra::Vector3;
+use orcestra_pipeline::{
+    PipelineError, Placement, Preview, TaughtEpisode, TeachRequest, teach_in_scene,
+};
+use orcestra_plan::{Embodiment, PlacedRobot, PlanMotion, RobotModel, Scene, WorldTcpTarget};
 use serde::Serialize;
 
 use super::print_json;
@@ -39,7 +42,8 @@ pub struct Args {
     /// Episode name (default: the file stem).
     #[arg(long)]
     pub name: Option<String>,
-    /// Robot id recorded in the episode (default: the model key).
+    /// The scene's robot to teach on (default: the scene's one robot of the model; a robot
+    /// of this id is added at `--at` when the scene has none).
     #[arg(long)]
     pub robot_id: Option<String>,
     /// Print the summary as JSON.
@@ -66,52 +70,59 @@ pub struct TeachSummary {
     pub path_length_m: f64,
 }
 
-/// The default scene shipped in `assets/scenes/`.
-pub fn default_scene_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.json")
-}
-
-/// Loads `--scene` or the default scene.
+/// Loads `--scene` or the default scene (embedded: no file needed).
 pub fn load_scene(path: Option<&PathBuf>) -> Result<Scene, Failure> {
-    let path = path.cloned().unwrap_or_else(default_scene_path);
-    orcestra_plan::io::load_scene(&path).input()
+    match path {
+        Some(path) => orcestra_plan::io::load_scene(path).input(),
+        None => Ok(orcestra_plan::default_scene()),
+    }
 }
 
-/// Runs `orcestra teach`.
-pub fn run(args: &Args) -> Result<Outcome, Failure> {
-    let model = RobotModel::from_key(&args.robot).ok_or_else(|| {
-        bad_input(format!(
-            "unknown robot `{}`; use ur3, kr600_fortec or scout_v2",
-            args.robot
-        ))
-    })?;
-    let scene = load_scene(args.scene.as_ref())?;
-    let [x, y, yaw] = args::fixed::<3>(&args.at, "at").map_err(|e| bad_input(format!("{e:#}")))?;
-    let (z, _) = scene.support_at(x, y);
-    let name = args.name.clone().unwrap_or_else(|| {
-        args.out.file_stem().map_or_else(
-            || "episode".to_owned(),
-            |s| s.to_string_lossy().into_owned(),
-        )
-    });
-    let spec = EpisodeSpec {
-        name,
-        robot_id: args
-            .robot_id
-            .clone()
-            .unwrap_or_else(|| model.key().to_owned()),
-        model: model.clone(),
-        world_from_base: planar_pose(x, y, z, yaw),
-        playback_rate: args.rate,
+/// The scene's robot to teach on: `--robot-id` when given (added at `--at` when the scene
+/// has no robot of that id), else the scene's one robot of the model, else a new one named
+/// by the model key.
+fn teach_robot(scene: &mut Scene, model: &RobotModel, id: Option<&str>) -> Result<String, Failure> {
+    let add = |scene: &mut Scene, id: &str| {
+        scene.robots.push(PlacedRobot {
+            id: id.to_owned(),
+            model: model.clone(),
+            world_from_base: nalgebra::Isometry3::identity(),
+            joint_positions: Vec::new(),
+        });
+        id.to_owned()
     };
-    let summary = match model.embodiment() {
-        Embodiment::Manipulator => {
-            let arm = ArmKinematics::for_model(&model).input()?;
-            let q0 = match &args.q0 {
-                Some(text) => args::numbers(text).map_err(|e| bad_input(format!("--q0: {e:#}")))?,
-                None => orcestra_robot_model::catalogue::home_configuration(&model).to_vec(),
-            };
-            let targets: Vec<WorldTcpTarget> = args::points3(&args.waypoints, "waypoints")
+    if let Some(id) = id {
+        return match scene.robot(id) {
+            Some(r) if r.model != *model => Err(bad_input(format!(
+                "robot `{id}` in the scene is a {}, not a {model}",
+                r.model
+            ))),
+            Some(_) => Ok(id.to_owned()),
+            None => Ok(add(scene, id)),
+        };
+    }
+    let same: Vec<String> = scene
+        .robots
+        .iter()
+        .filter(|r| r.model == *model)
+        .map(|r| r.id.clone())
+        .collect();
+    match same.as_slice() {
+        [] => Ok(add(scene, model.key())),
+        [one] => Ok(one.clone()),
+        many => Err(bad_input(format!(
+            "the scene has {} robots of model {model} ({}): say which with --robot-id",
+            many.len(),
+            many.join(", ")
+        ))),
+    }
+}
+
+/// The taught motion from `--waypoints`, in the world frame.
+fn taught_motion(model: &RobotModel, waypoints: &str) -> Result<PlanMotion, Failure> {
+    match model.embodiment() {
+        Embodiment::Manipulator => Ok(PlanMotion::ArmTcpPath {
+            world_tcp_targets: args::points3(waypoints, "waypoints")
                 .map_err(|e| bad_input(format!("{e:#}")))?
                 .into_iter()
                 .map(|position| WorldTcpTarget {
@@ -119,22 +130,10 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
                     orientation: None,
                     note: "taught".into(),
                 })
-                .collect();
-            let (episode, path) = teach_arm_episode(&spec, &arm, &q0, &targets).task()?;
-            orcestra_plan::io::save(&args.out, &episode).input()?;
-            TeachSummary {
-                episode: args.out.display().to_string(),
-                model: model.to_string(),
-                waypoints: episode.waypoint_count(),
-                samples: path.trajectory.points.len(),
-                duration_s: path.duration,
-                peak_joint_speed_rad_s: path.peak_joint_speed,
-                path_length_m: path.arc_length.last().copied().unwrap_or(0.0),
-            }
-        }
-        Embodiment::MobileBase => {
-            let points: Vec<[f64; 2]> = args
-                .waypoints
+                .collect(),
+        }),
+        Embodiment::MobileBase => Ok(PlanMotion::BaseRoute {
+            world_route_points: waypoints
                 .split(';')
                 .filter(|s| !s.trim().is_empty())
                 .enumerate()
@@ -147,25 +146,69 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
                     ))),
                     Err(e) => Err(bad_input(format!("route point {}: {e:#}", i + 1))),
                 })
-                .collect::<Result<_, _>>()?;
-            let (episode, route) = teach_base_episode(&spec, &points).task()?;
-            orcestra_plan::io::save(&args.out, &episode).input()?;
-            TeachSummary {
-                episode: args.out.display().to_string(),
-                model: model.to_string(),
-                waypoints: episode.waypoint_count(),
-                samples: route.world_points.len(),
-                duration_s: 0.0,
-                peak_joint_speed_rad_s: 0.0,
-                path_length_m: orcestra_kinematics::mobile::route_length(&route),
-            }
+                .collect::<Result<_, _>>()?,
+        }),
+        Embodiment::Humanoid => Err(bad_input(
+            "teach takes arm TCP waypoints or base route points; humanoid reaches come from `orcestra plan`",
+        )),
+    }
+}
+
+/// Runs `orcestra teach`: the taught path is validated against the scene (reach, IK
+/// pre-solve, collisions with the scene, the floor, other robots and itself, limits) like
+/// the desktop's teaching; only a valid one is saved.
+pub fn run(args: &Args) -> Result<Outcome, Failure> {
+    let model = RobotModel::from_key(&args.robot).ok_or_else(|| {
+        bad_input(format!(
+            "unknown robot `{}`; use ur3, kr600_fortec or scout_v2",
+            args.robot
+        ))
+    })?;
+    let mut scene = load_scene(args.scene.as_ref())?;
+    let [x, y, yaw] = args::fixed::<3>(&args.at, "at").map_err(|e| bad_input(format!("{e:#}")))?;
+    let motion = taught_motion(&model, &args.waypoints)?;
+    let robot_id = teach_robot(&mut scene, &model, args.robot_id.as_deref())?;
+    let name = args.name.clone().unwrap_or_else(|| {
+        args.out.file_stem().map_or_else(
+            || "episode".to_owned(),
+            |s| s.to_string_lossy().into_owned(),
+        )
+    });
+    let q0 = match (&args.q0, model.embodiment()) {
+        (Some(text), _) => {
+            Some(args::numbers(text).map_err(|e| bad_input(format!("--q0: {e:#}")))?)
         }
-        Embodiment::Humanoid => {
-            return Err(bad_input(
-                "teach takes arm TCP waypoints or base route points; humanoid reaches come from `orcestra plan`",
-            ));
+        (None, Embodiment::Manipulator) => {
+            Some(orcestra_robot_model::catalogue::home_configuration(&model).to_vec())
         }
+        (None, _) => None,
     };
+    let request = TeachRequest {
+        name,
+        robot_id,
+        placement: Some(Placement { x, y, yaw }),
+        q0,
+        motion,
+        playback_rate: args.rate,
+    };
+    let taught = match teach_in_scene(scene, &request) {
+        Ok(taught) => taught,
+        Err(PipelineError::Rejected(report)) => {
+            eprintln!("the taught path is rejected where the robot stands:");
+            for reason in report.reasons() {
+                if !matches!(reason, orcestra_plan::RejectionReason::Skipped { .. }) {
+                    eprintln!("  - {reason}");
+                }
+            }
+            return Ok(Outcome::Rejected);
+        }
+        Err(e @ (PipelineError::InvalidStart { .. } | PipelineError::InvalidOption(_))) => {
+            return Err(e).input();
+        }
+        Err(e) => return Err(e).task(),
+    };
+    orcestra_plan::io::save(&args.out, &taught.episode).input()?;
+    let summary = summary(&args.out, &taught);
     if args.json {
         print_json(&summary);
     } else {
@@ -181,4 +224,53 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
         );
     }
     Ok(Outcome::Ok)
+}
+
+/// What `teach` prints about a taught episode, from its validated preview.
+fn summary(out: &std::path::Path, taught: &TaughtEpisode) -> TeachSummary {
+    let length = |path: &[[f64; 3]]| {
+        path.windows(2)
+            .map(|w| (Vector3::from(w[1]) - Vector3::from(w[0])).norm())
+            .sum::<f64>()
+    };
+    let (samples, duration_s, peak, path_length_m) = match &taught.preview {
+        Preview::Arm {
+            joint_trajectory,
+            world_tcp_path,
+            duration_s,
+            peak_joint_speed_rad_s,
+            ..
+        } => (
+            joint_trajectory.points.len(),
+            *duration_s,
+            *peak_joint_speed_rad_s,
+            length(world_tcp_path),
+        ),
+        Preview::Base { route, .. } => (
+            route.world_points.len(),
+            0.0,
+            0.0,
+            orcestra_kinematics::mobile::route_length(route),
+        ),
+        Preview::Humanoid {
+            joint_trajectory,
+            world_hand_path,
+            duration_s,
+            ..
+        } => (
+            joint_trajectory.points.len(),
+            *duration_s,
+            0.0,
+            length(world_hand_path),
+        ),
+    };
+    TeachSummary {
+        episode: out.display().to_string(),
+        model: taught.episode.model.to_string(),
+        waypoints: taught.episode.waypoint_count(),
+        samples,
+        duration_s,
+        peak_joint_speed_rad_s: peak,
+        path_length_m,
+    }
 }

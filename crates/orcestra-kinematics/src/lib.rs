@@ -7,7 +7,6 @@
 
 pub mod balance;
 pub mod chain;
-pub mod episode;
 pub mod error;
 pub mod humanoid;
 pub mod ik;

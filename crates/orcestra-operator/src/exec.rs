@@ -7,8 +7,8 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use nalgebra::Isometry3;
+use orcestra_pipeline::TwinWorld;
 use orcestra_pipeline::{Confirmed, Execution, Pipeline, PipelineError};
-use orcestra_pipeline::{ExecutionOptions, TwinWorld};
 use orcestra_plan::PlacedRobot;
 
 /// Sim time between two snapshots, s (60 per simulated second).
@@ -91,12 +91,7 @@ impl ExecutionJob {
                         let _ = snapshots.send(Message::Snapshot(Snapshot::of(w)));
                     }
                 };
-                let result = pipeline.execute_observed(
-                    confirmed,
-                    &mut twin,
-                    &ExecutionOptions::default(),
-                    Some(&mut observer),
-                );
+                let result = pipeline.execute_observed(confirmed, &mut twin, Some(&mut observer));
                 let _ = tx.send(Message::Finished(Box::new(Finished {
                     pipeline,
                     twin,

@@ -2,14 +2,14 @@
 //! transitions, and execution on the physics twin.
 
 use orcestra_grounding::PointPolicy;
-use orcestra_physics::{ExecutionOptions, ExecutionReport, TwinWorld};
+use orcestra_physics::{ExecutionReport, TwinWorld};
 use orcestra_plan::{Episode, MetricPlan, PlanMotion, Scene, VlmResponse, WorldTcpTarget};
 
 use crate::PipelineError;
+use crate::executor::{Executor, Motion};
 use crate::language::metric_plan_from_response;
 use crate::lifecycle::{Confirmed, Proposal, Rejected, Validated, Validation, WaypointEdit};
 use crate::log::{PlanId, SessionLog, Stage};
-use crate::preview::Preview;
 use crate::scene_model::SceneModel;
 use crate::validate::validate_plan;
 
@@ -425,22 +425,22 @@ impl Pipeline {
         Ok(TwinWorld::from_scene(self.model.scene())?)
     }
 
-    /// Executes a confirmed plan on the twin: exactly the previewed trajectory or route.
-    pub fn execute(
+    /// Executes a confirmed plan on `executor` (the physics twin, a controller): exactly the
+    /// previewed trajectory or route, never re-derived.
+    pub fn execute<E: Executor + ?Sized>(
         &mut self,
         confirmed: Confirmed,
-        twin: &mut TwinWorld,
+        executor: &mut E,
     ) -> Result<Execution, PipelineError> {
-        self.execute_observed(confirmed, twin, &ExecutionOptions::default(), None)
+        self.execute_observed(confirmed, executor, None)
     }
 
-    /// Executes a confirmed plan, calling `observer` after every physics step (to animate).
-    pub fn execute_observed(
+    /// Executes a confirmed plan, calling `observer` after every control step (to animate).
+    pub fn execute_observed<E: Executor + ?Sized>(
         &mut self,
         confirmed: Confirmed,
-        twin: &mut TwinWorld,
-        options: &ExecutionOptions,
-        observer: Option<&mut dyn FnMut(&TwinWorld)>,
+        executor: &mut E,
+        observer: Option<&mut dyn FnMut(&E::Observed)>,
     ) -> Result<Execution, PipelineError> {
         let id = confirmed.id();
         let robot_id = confirmed.validated.proposal.plan.robot_id.clone();
@@ -450,23 +450,13 @@ impl Pipeline {
             Stage::Executing,
             format!("{:.2} s planned", confirmed.preview().duration_s()),
         );
-        let result = match &confirmed.validated.preview {
-            Preview::Arm {
-                joint_trajectory, ..
-            }
-            | Preview::Humanoid {
-                joint_trajectory, ..
-            } => twin.execute_joint_trajectory_with(&robot_id, joint_trajectory, options, observer),
-            Preview::Base { route, .. } => {
-                twin.drive_route_with(&robot_id, route, options, observer)
-            }
-        };
-        let report = match result {
+        let motion = Motion::of(&confirmed.validated.preview);
+        let report = match executor.run(&robot_id, motion, observer) {
             Ok(report) => report,
             Err(e) => {
                 self.log
                     .record(id, &robot_id, Stage::Aborted, e.to_string());
-                return Err(e.into());
+                return Err(e);
             }
         };
         if report.outcome.is_completed() {

@@ -1,14 +1,9 @@
 //! Helpers shared by the grounding tests.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use orcestra_plan::{Camera, ImageSize, LabelledObject, PinholeIntrinsics, Scene};
-
-/// The default scene, as shipped.
-pub fn default_scene() -> Scene {
-    serde_json::from_str(include_str!("../../../../assets/scenes/default.json"))
-        .expect("default scene parses")
-}
+use orcestra_plan::{Camera, ImageSize, LabelledObject, PinholeIntrinsics};
+pub use orcestra_test_support::default_scene;
 
 /// A 1280×960 camera at `eye_world` looking at `target_world` (optical frame: z forward,
 /// x right, y down; world z up).

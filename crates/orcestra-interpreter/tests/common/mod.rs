@@ -1,20 +1,11 @@
 //! Shared helpers of the interpreter's integration tests.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use orcestra_interpreter::{
     InterpretError, Interpretation, InterpreterOptions, interpret_detailed,
 };
 use orcestra_plan::{Grounding, ImageRef, Scene, VlmResponse, WaypointTarget};
-
-/// The default scene, `assets/scenes/default.json`.
-pub fn default_scene() -> Scene {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../assets/scenes/default.json"
-    );
-    let text = std::fs::read_to_string(path).expect("default scene readable");
-    orcestra_plan::io::from_json_str(&text, path).expect("default scene loads")
-}
+pub use orcestra_test_support::default_scene;
 
 /// Timing off: responses are pure functions of command and scene.
 pub const NO_TIMING: InterpreterOptions = InterpreterOptions {

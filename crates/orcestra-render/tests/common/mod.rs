@@ -1,14 +1,15 @@
 //! Shared helpers of the picture tests: one headless renderer per test binary, the default
 //! scene, colour matching with shading, and reference images with a tolerance.
 
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
 use nalgebra::Point3;
 use orcestra_plan::Scene;
 use orcestra_render::{DrawList, OffscreenRenderer, RgbaImage, ViewCamera};
+pub use orcestra_test_support::{channel_diff, default_scene, looks_like, workspace};
 
 /// Install hint shown when no adapter is found.
 pub const INSTALL_HINT: &str = "install Mesa's software Vulkan driver: \
@@ -41,41 +42,9 @@ pub fn render(draw: &DrawList, camera: &ViewCamera, size: (u32, u32)) -> RgbaIma
     image
 }
 
-/// The workspace root.
-pub fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// `assets/scenes/default.json`, loaded strictly.
-pub fn default_scene() -> Scene {
-    let path = workspace().join("assets/scenes/default.json");
-    orcestra_plan::io::load(&path).unwrap_or_else(|e| panic!("default scene: {e}"))
-}
-
 /// The scene's own pinhole camera.
 pub fn scene_camera(scene: &Scene) -> ViewCamera {
     ViewCamera::from_scene_camera(scene.camera.as_ref().expect("default scene has a camera"))
-}
-
-/// Whether an sRGB pixel looks like `expected` (sRGB 0..1) lit somewhere between 45 % and
-/// 125 % brightness: the best brightness factor leaves every channel within `tol` of it.
-pub fn looks_like(pixel: [u8; 4], expected: [f32; 3], tol: f32) -> bool {
-    let p = [pixel[0], pixel[1], pixel[2]].map(|v| f32::from(v) / 255.0);
-    let dot: f32 = p.iter().zip(&expected).map(|(a, b)| a * b).sum();
-    let norm: f32 = expected.iter().map(|v| v * v).sum();
-    let k = if norm > 1e-6 {
-        (dot / norm).clamp(0.45, 1.25)
-    } else {
-        1.0
-    };
-    p.iter()
-        .zip(&expected)
-        .all(|(a, b)| (a - k * b).abs() <= tol)
-}
-
-/// Largest channel difference of two pixels.
-pub fn channel_diff(a: [u8; 4], b: [u8; 4]) -> u8 {
-    (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap_or(0)
 }
 
 /// Pixel under a world point.
