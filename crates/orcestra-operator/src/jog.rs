@@ -99,3 +99,47 @@ impl Operator {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use orcestra_plan::OperatorStep;
+
+    use crate::{Operator, OperatorError, StepOutcome};
+
+    #[test]
+    fn a_jog_moves_the_twin_in_place_and_a_non_finite_one_is_refused() {
+        let mut op = Operator::new(orcestra_plan::default_scene(), None).unwrap();
+        // The twin has run: a rebuild would start its clock again at zero.
+        op.twin.as_mut().unwrap().step_for(0.02);
+        let time = op.twin.as_ref().unwrap().time_s();
+        let jogged = op.apply(OperatorStep::SetJoint {
+            robot: "ur3".into(),
+            index: 0,
+            value: 0.2,
+        });
+        let Ok(StepOutcome::JointJogged {
+            joint_positions, ..
+        }) = jogged
+        else {
+            panic!("{jogged:?}")
+        };
+        let twin = op.twin.as_ref().unwrap();
+        assert_eq!(twin.time_s(), time, "the twin was not rebuilt");
+        let in_twin = twin.joint_positions("ur3").unwrap();
+        assert!((in_twin[0] - 0.2).abs() < 1e-9, "{in_twin:?}");
+        assert_eq!(twin.drive_targets("ur3").unwrap(), joint_positions);
+        let pipeline_q = op.pipeline.as_ref().unwrap().scene().robot("ur3").unwrap();
+        assert_eq!(pipeline_q.joint_positions, joint_positions);
+        let nan = op.apply(OperatorStep::SetJoint {
+            robot: "ur3".into(),
+            index: 1,
+            value: f64::NAN,
+        });
+        assert!(matches!(nan, Err(OperatorError::NotFinite)), "{nan:?}");
+        let nan = op.apply(OperatorStep::JogTcp {
+            delta: [f64::INFINITY, 0.0, 0.0],
+            rotation: [0.0; 3],
+        });
+        assert!(matches!(nan, Err(OperatorError::NotFinite)), "{nan:?}");
+    }
+}

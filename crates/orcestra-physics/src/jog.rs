@@ -43,3 +43,33 @@ impl TwinWorld {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::TwinWorld;
+
+    #[test]
+    fn joints_set_in_place_are_held_and_bad_vectors_refused() {
+        let mut twin = TwinWorld::from_scene(&orcestra_plan::default_scene()).unwrap();
+        let mut q = twin.joint_positions("ur3").unwrap();
+        q[0] += 0.1;
+        q[2] -= 0.05;
+        twin.set_joint_positions("ur3", &q).unwrap();
+        let now = twin.joint_positions("ur3").unwrap();
+        assert!(
+            now.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9),
+            "{now:?}"
+        );
+        twin.step_for(0.2);
+        let held = twin.joint_positions("ur3").unwrap();
+        assert!(
+            held.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-4),
+            "{held:?}"
+        );
+        assert!(twin.set_joint_positions("ur3", &q[..3]).is_err());
+        let mut nan = q.clone();
+        nan[1] = f64::NAN;
+        assert!(twin.set_joint_positions("ur3", &nan).is_err());
+        assert!(twin.set_joint_positions("nobody", &q).is_err());
+    }
+}
