@@ -23,7 +23,7 @@ use orcestra_operator::{Operator, OperatorError};
 /// What the desktop app starts with.
 #[derive(Debug, Clone, Default)]
 pub struct DesktopOptions {
-    /// Scene file (default: the embedded default scene, [`orcestra_plan::default_scene`]).
+    /// Scene file (default: the embedded default scene, [`orcestra_plan::default_scene()`]).
     pub scene_path: Option<PathBuf>,
     /// A script of operator steps to perform ([`orcestra_operator::script`]); the app exits
     /// when it is done.
