@@ -1,19 +1,13 @@
-//! Robots: rough body facts per catalogue model (reach, footprint) and choosing the target
-//! robot from what the command names and what it refers to.
+//! Robots: rough body facts per model (reach, footprint) and choosing the target robot from
+//! what the command names and what it refers to.
 //!
 //! The body facts only rank robots, objects and placement spots; validation decides
-//! feasibility with the real kinematics. Values (approximate, from the vendor data sheets):
-//!
-//! | model          | reach centre above base | reach  | footprint radius | half length |
-//! |----------------|-------------------------|--------|------------------|-------------|
-//! | UR3            | 0.152 m (shoulder)      | 0.50 m | 0.08 m           | 0.08 m      |
-//! | KR 600 R2830   | 1.045 m (A2)            | 2.83 m | 0.60 m           | 0.60 m      |
-//! | Scout V2       | —                       | —      | 0.58 m           | 0.465 m     |
-//! | G1 (hand)      | 0.30 m above the pelvis | 0.60 m | 0.30 m           | 0.15 m      |
-//! | custom arm     | 0.20 m                  | 1.00 m | 0.20 m           | 0.20 m      |
+//! feasibility with the real kinematics. They are the robot catalogue's nominal facts
+//! (`orcestra_robot_model::catalogue::nominal_body`: vendor data sheets for the built-ins,
+//! a default per embodiment for custom URDFs).
 
 use nalgebra::{Point3, Vector3};
-use orcestra_plan::{Embodiment, LabelledObject, PlacedRobot, RobotModel, Scene};
+use orcestra_plan::{Embodiment, LabelledObject, PlacedRobot, Scene};
 
 use crate::geometry;
 use crate::lexicon::SizePref;
@@ -44,25 +38,17 @@ pub(crate) struct Body {
 pub(crate) fn body(scene: &Scene, index: usize) -> Option<Body> {
     let r: &PlacedRobot = scene.robots.get(index)?;
     let embodiment = r.model.embodiment();
-    let (shoulder, reach, footprint, half_length) = match (&r.model, embodiment) {
-        (RobotModel::Ur3, _) => (0.152, 0.50, 0.08, 0.08),
-        (RobotModel::Kr600Fortec, _) => (1.045, 2.83, 0.60, 0.60),
-        (RobotModel::ScoutV2, _) => (0.0, 0.0, 0.58, 0.465),
-        (RobotModel::G1, _) => (0.30, 0.60, 0.30, 0.15),
-        (_, Embodiment::Manipulator) => (0.20, 1.00, 0.20, 0.20),
-        (_, Embodiment::MobileBase) => (0.0, 0.0, 0.60, 0.50),
-        (_, Embodiment::Humanoid) => (0.30, 0.60, 0.30, 0.15),
-    };
+    let nominal = orcestra_robot_model::nominal_body(&r.model);
     let base = Point3::from(r.world_from_base.translation.vector);
     Some(Body {
         index,
         id: r.id.clone(),
         embodiment,
         base,
-        reach_centre: r.world_from_base * Point3::new(0.0, 0.0, shoulder),
-        reach,
-        footprint,
-        half_length,
+        reach_centre: r.world_from_base * Point3::new(0.0, 0.0, nominal.reach_centre_height_m),
+        reach: nominal.reach_m,
+        footprint: nominal.footprint_radius_m,
+        half_length: nominal.half_length_m,
     })
 }
 

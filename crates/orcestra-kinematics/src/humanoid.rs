@@ -15,8 +15,8 @@ use crate::chain::Chain;
 use crate::error::KinematicsError;
 use crate::ik::ArmKinematics;
 
-/// Base link of both arm chains.
-pub const G1_ARM_BASE_LINK: &str = "torso_link";
+/// Base link of both arm chains (the catalogue's G1 torso link).
+pub const G1_ARM_BASE_LINK: &str = orcestra_robot_model::catalogue::G1_TORSO_LINK;
 
 /// Joints of the left arm, shoulder first.
 pub const G1_LEFT_ARM_JOINTS: [&str; 7] = [
@@ -49,9 +49,10 @@ pub const G1_RIGHT_ARM_INDICES: [usize; 7] = [22, 23, 24, 25, 26, 27, 28];
 
 /// The hand's end-effector link (the chain's tip).
 pub fn g1_hand_link(hand: Hand) -> &'static str {
+    let [left, right] = orcestra_robot_model::catalogue::G1_PALM_LINKS;
     match hand {
-        Hand::Left => "left_palm",
-        Hand::Right => "right_palm",
+        Hand::Left => left,
+        Hand::Right => right,
     }
 }
 

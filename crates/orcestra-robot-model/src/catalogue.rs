@@ -7,6 +7,12 @@ use orcestra_plan::{Embodiment, RobotModel};
 
 use crate::{ModelError, PackagePath, RobotDescription, parse_urdf_str};
 
+/// The G1's arm chains start here (above the three waist joints).
+pub const G1_TORSO_LINK: &str = "torso_link";
+/// The G1's hand end-effector links, left then right: orcestra's palm points, 8 cm into
+/// the rubber hands.
+pub const G1_PALM_LINKS: [&str; 2] = ["left_palm", "right_palm"];
+
 /// What orcestra knows about a built-in model beyond its URDF.
 #[derive(Debug, Clone, Copy)]
 pub struct ModelInfo {

@@ -5,7 +5,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use nalgebra::Isometry3;
 
 use super::dls::{pose_step, solve_spd};
 use super::opw::OpwParams;
@@ -61,17 +61,16 @@ const POLISHED: f64 = 1e-12;
 const ALL_SOLUTIONS_TOLERANCE: f64 = 1e-9;
 
 impl ClosedForm {
-    /// The UR3: standard UR DH; `base_link` is the DH base yawed by π (the URDF's
-    /// `base_link -> base_link_inertia` joint); joint signs +1, offsets 0.
+    /// The UR3: standard UR DH; the DH base is the UR controller's `base`, which the
+    /// catalogue places in `base_link` (yawed by π: the URDF's `base_link ->
+    /// base_link_inertia` joint); joint signs +1, offsets 0.
     pub(crate) fn ur3(chain: &Chain) -> Option<ClosedForm> {
-        let yaw_pi = Isometry3::from_parts(
-            Default::default(),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI),
-        );
+        let base_from_dh = orcestra_robot_model::model_info(&orcestra_plan::RobotModel::Ur3)?
+            .base_link_from_controller_base();
         Self::fit(
             chain,
             Geometry::Ur(ur::UR3),
-            yaw_pi,
+            base_from_dh,
             [1.0; 6],
             [0.0; 6],
             "ur3",

@@ -6,7 +6,7 @@
 use nalgebra::Isometry3;
 use orcestra_grounding::{ColliderTag, geometries_overlap};
 use orcestra_plan::{PlacedRobot, RejectionReason};
-use orcestra_robot_model::{LinkId, RobotDescription};
+use orcestra_robot_model::{CollisionGeometry, LinkId, RobotDescription};
 
 use crate::scene_model::SceneModel;
 
@@ -51,9 +51,12 @@ fn body_of(description: &RobotDescription, mut link: LinkId) -> LinkId {
 }
 
 /// Pairs of links with collision geometry that may be checked against each other: on
-/// different bodies, not adjacent (directly jointed bodies touch by design), and not already
+/// different bodies, not adjacent (directly jointed bodies touch by design), not already
 /// overlapping at `q_reference` (shapes that overlap at rest are modelling slack, like
-/// MoveIt's "default" disabled pairs).
+/// MoveIt's "default" disabled pairs), and both modelled by primitives: a mesh link's convex
+/// hull covers the hollows of a concave link, so two hulls of one arm overlap where the links
+/// pass each other (the vendor UR3's upper arm and wrist 1). Against the scene the hulls
+/// count (the twin collides the same hulls); the twin checks no self-collision at all.
 pub fn self_collision_pairs(
     description: &RobotDescription,
     q_reference: &[f64],
@@ -75,6 +78,9 @@ pub fn self_collision_pairs(
             if ba == bb || parent_body(ba) == Some(bb) || parent_body(bb) == Some(ba) {
                 continue;
             }
+            if has_hull(description, a) || has_hull(description, b) {
+                continue;
+            }
             if links_overlap(description, a, &poses[a], b, &poses[b]) {
                 continue;
             }
@@ -82,6 +88,14 @@ pub fn self_collision_pairs(
         }
     }
     pairs
+}
+
+fn has_hull(description: &RobotDescription, link: LinkId) -> bool {
+    description
+        .collision_model()
+        .link_shapes(link)
+        .iter()
+        .any(|s| matches!(s.geometry, CollisionGeometry::ConvexHull(_)))
 }
 
 fn links_overlap(
