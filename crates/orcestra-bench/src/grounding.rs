@@ -306,7 +306,7 @@ fn category_rows(args: &Args) -> Result<Vec<CategoryRow>> {
                 if b[3] < b[1] {
                     b.swap(1, 3);
                 }
-                b.map(|v| v.clamp(0.0, 1000.0))
+                b.map(|v| v.clamp(0.0, orcestra_plan::image::NORMALIZED_MAX))
             } else {
                 bbox
             };

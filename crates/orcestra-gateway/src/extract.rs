@@ -10,11 +10,6 @@ use orcestra_plan::{
     WaypointTarget,
 };
 
-/// How far past the 0..1000 range a normalized coordinate may go before it is nonsense
-/// (Qwen3-VL slightly overshoots; such values are clamped).
-pub const NORMALIZED_SLACK: f64 = 10.0;
-/// How far past the image a pixel coordinate may go, as a fraction of the side.
-pub const PIXEL_SLACK_FRACTION: f64 = 0.01;
 /// How many `{` candidates [`extract_json_object`] tries.
 const MAX_CANDIDATES: usize = 64;
 
@@ -148,7 +143,7 @@ pub fn parse_reply(text: &str) -> Result<VlmResponse, ReplyError> {
 /// (`sent`, pixels). The first problem is returned, naming its field.
 ///
 /// Checked: κ finite in [0, 1]; grounding ids non-empty and unique; normalized coordinates
-/// within −10..1010, pixel coordinates within the image sent (1 % slack); boxes ordered
+/// within the image up to `orcestra_plan::image`'s 5 % slack, not wholly outside it; boxes ordered
 /// (`x1 ≤ x2`, `y1 ≤ y2`). Unless the intent is `unknown`: the target robot is in the scene,
 /// the plan kind suits its embodiment, there is at least one waypoint, each grounding
 /// waypoint names a grounding of the response, each object waypoint a scene object (label
@@ -234,37 +229,12 @@ pub fn check_plausible(r: &VlmResponse, scene: &Scene, sent: (u32, u32)) -> Resu
 }
 
 fn check_image_ref(g: &Grounding, sent: (u32, u32)) -> Result<(), String> {
-    let (max_x, max_y, slack_x, slack_y) = match g.coordinates {
-        ImageCoordinates::Normalized1000 => (1000.0, 1000.0, NORMALIZED_SLACK, NORMALIZED_SLACK),
-        ImageCoordinates::Pixels => {
-            let (w, h) = (f64::from(sent.0), f64::from(sent.1));
-            (w, h, w * PIXEL_SLACK_FRACTION, h * PIXEL_SLACK_FRACTION)
-        }
+    let size = orcestra_plan::ImageSize {
+        width: sent.0,
+        height: sent.1,
     };
-    let in_x = |v: f64| v.is_finite() && v >= -slack_x && v <= max_x + slack_x;
-    let in_y = |v: f64| v.is_finite() && v >= -slack_y && v <= max_y + slack_y;
-    let unit = match g.coordinates {
-        ImageCoordinates::Normalized1000 => "0..1000".to_owned(),
-        ImageCoordinates::Pixels => format!("the {}×{} image sent", sent.0, sent.1),
-    };
-    match g.image_ref {
-        ImageRef::Bbox([x1, y1, x2, y2]) => {
-            if !(in_x(x1) && in_x(x2) && in_y(y1) && in_y(y2)) {
-                return Err(format!("bbox [{x1}, {y1}, {x2}, {y2}] lies outside {unit}"));
-            }
-            if x1 > x2 || y1 > y2 {
-                return Err(format!(
-                    "bbox [{x1}, {y1}, {x2}, {y2}] is not ordered (x1 ≤ x2, y1 ≤ y2)"
-                ));
-            }
-        }
-        ImageRef::Point([x, y]) => {
-            if !(in_x(x) && in_y(y)) {
-                return Err(format!("point [{x}, {y}] lies outside {unit}"));
-            }
-        }
-    }
-    Ok(())
+    orcestra_plan::image::check_image_ref(&g.image_ref, g.coordinates, Some(size))
+        .map_err(|e| e.to_string())
 }
 
 /// Maps image coordinates back to the operator's image: normalized values are clamped to
@@ -281,14 +251,14 @@ pub fn map_to_original(r: &mut VlmResponse, sent: (u32, u32), original: (u32, u3
             if pixels {
                 v.clamp(0.0, w) * sx
             } else {
-                v.clamp(0.0, 1000.0)
+                v.clamp(0.0, orcestra_plan::image::NORMALIZED_MAX)
             }
         };
         let fy = |v: f64| {
             if pixels {
                 v.clamp(0.0, h) * sy
             } else {
-                v.clamp(0.0, 1000.0)
+                v.clamp(0.0, orcestra_plan::image::NORMALIZED_MAX)
             }
         };
         g.image_ref = match g.image_ref {

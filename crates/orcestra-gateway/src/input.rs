@@ -178,6 +178,15 @@ fn scene_from_raw(body: &str, raw: &RawValue) -> Result<Scene, ApiError> {
 
 /// Parses scene text whose first character sits at `start` (line, column) of the body.
 fn parse_scene(text: &str, start: (usize, usize)) -> Result<Scene, ApiError> {
+    let scene = parse_scene_json(text, start)?;
+    scene.check().map_err(|e| {
+        ApiError::new(ErrorCode::InvalidScene, e.to_string())
+            .with_field(format!("scene.{}", e.field))
+    })?;
+    Ok(scene)
+}
+
+fn parse_scene_json(text: &str, start: (usize, usize)) -> Result<Scene, ApiError> {
     from_json_str::<Scene>(text, "scene").map_err(|e| match &e {
         DocumentError::Parse {
             line,

@@ -5,13 +5,10 @@
 //! `((u − cx)/fx, (v − cy)/fy, 1)` in that frame; `world_from_camera` takes it to the world.
 
 use nalgebra::{Point3, Unit, Vector3};
-use orcestra_plan::{Camera, ImageSize};
+use orcestra_plan::Camera;
 use serde::{Deserialize, Serialize};
 
 use crate::GroundingError;
-
-/// Nearest depth in front of the camera that [`project`] accepts, m.
-const MIN_DEPTH: f64 = 1e-9;
 
 /// A half-line in the world frame: `R(t) = origin_world + t · direction_world`, `t ≥ 0`,
 /// with a unit direction so `t` is the distance in metres.
@@ -56,32 +53,11 @@ impl WorldRay {
     }
 }
 
-/// Checks that `camera` can map pixels to rays: finite, positive focal lengths, a finite
-/// principal point, a non-empty image.
+/// Checks that `camera` can map pixels to rays ([`orcestra_plan::image::check_camera`]).
 pub fn check_camera(camera: &Camera) -> Result<(), GroundingError> {
-    let k = &camera.intrinsics;
-    if !(k.fx.is_finite() && k.fx > 0.0 && k.fy.is_finite() && k.fy > 0.0) {
-        return Err(GroundingError::InvalidCamera {
-            reason: format!(
-                "focal lengths fx = {}, fy = {} must be finite and positive",
-                k.fx, k.fy
-            ),
-        });
-    }
-    if !(k.cx.is_finite() && k.cy.is_finite()) {
-        return Err(GroundingError::InvalidCamera {
-            reason: format!("principal point ({}, {}) is not finite", k.cx, k.cy),
-        });
-    }
-    if camera.image_size.width == 0 || camera.image_size.height == 0 {
-        return Err(GroundingError::InvalidCamera {
-            reason: format!(
-                "image size {}×{} is empty",
-                camera.image_size.width, camera.image_size.height
-            ),
-        });
-    }
-    Ok(())
+    orcestra_plan::image::check_camera(camera).map_err(|e| GroundingError::InvalidCamera {
+        reason: e.to_string(),
+    })
 }
 
 /// The world ray through `pixel` (continuous pixel coordinates, see [`crate::image`]).
@@ -96,9 +72,7 @@ pub fn pixel_ray(camera: &Camera, pixel: [f64; 2]) -> Result<WorldRay, Grounding
             value: if u.is_finite() { v } else { u },
         });
     }
-    let k = &camera.intrinsics;
-    let direction_camera = Vector3::new((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-    let direction_world = camera.world_from_camera.rotation * direction_camera;
+    let direction_world = orcestra_plan::image::world_ray_direction(camera, [u, v]);
     let origin_world = Point3::from(camera.world_from_camera.translation.vector);
     WorldRay::new(origin_world, direction_world)
 }
@@ -107,23 +81,7 @@ pub fn pixel_ray(camera: &Camera, pixel: [f64; 2]) -> Result<WorldRay, Grounding
 /// on) the camera's image plane or the camera is invalid. The pixel may lie outside the
 /// image; see [`in_image`].
 pub fn project(camera: &Camera, point_world: &Point3<f64>) -> Option<[f64; 2]> {
-    check_camera(camera).ok()?;
-    let p_camera = camera
-        .world_from_camera
-        .inverse_transform_point(point_world);
-    if !(p_camera.z.is_finite() && p_camera.z > MIN_DEPTH) {
-        return None;
-    }
-    let k = &camera.intrinsics;
-    let pixel = [
-        k.fx * p_camera.x / p_camera.z + k.cx,
-        k.fy * p_camera.y / p_camera.z + k.cy,
-    ];
-    (pixel[0].is_finite() && pixel[1].is_finite()).then_some(pixel)
+    orcestra_plan::image::project_to_pixel(camera, point_world)
 }
 
-/// Whether `pixel` lies inside an image of `size` (edges included).
-pub fn in_image(size: ImageSize, pixel: [f64; 2]) -> bool {
-    (0.0..=f64::from(size.width)).contains(&pixel[0])
-        && (0.0..=f64::from(size.height)).contains(&pixel[1])
-}
+pub use orcestra_plan::image::in_image;

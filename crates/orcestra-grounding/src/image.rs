@@ -1,9 +1,9 @@
 //! Image-space references → pixel coordinates.
 //!
 //! A grounding's [`ImageRef`] is a point or a bounding box, in Qwen3-VL's normalized 0–1000
-//! convention or in pixels ([`ImageCoordinates`]). This module checks it (finite numbers,
-//! `x1 ≤ x2`, `y1 ≤ y2`, inside the image up to a small slack), clamps it into the image, and
-//! reduces a box to one preferred point by a [`PointPolicy`].
+//! convention or in pixels ([`ImageCoordinates`]). The conventions and their one set of
+//! checks live in [`orcestra_plan::image`]; this module applies them and reduces a box to one
+//! preferred point by a [`PointPolicy`].
 //!
 //! Pixel convention: continuous coordinates, `(0, 0)` is the top-left corner of the top-left
 //! pixel, `(width, height)` the bottom-right corner of the last one (pixel centres sit at
@@ -17,15 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::GroundingError;
 
-/// Largest normalized coordinate (Qwen3-VL: 0..1000 of the image side).
-pub const NORMALIZED_MAX: f64 = 1000.0;
-
-/// How far outside the image a coordinate may lie and still be clamped onto its edge, as a
-/// fraction of the image side (5 %: 50 units in 0–1000). Qwen3-VL's answers slightly exceed
-/// 1000 at the edges; a value far outside (e.g. 1500) means the model answered in another
-/// convention or garbled the number, and grounding it on the edge would silently pick a wrong
-/// target, so it is an [`GroundingError::OutsideImage`] error instead.
-pub const OUT_OF_RANGE_SLACK: f64 = 0.05;
+pub use orcestra_plan::image::{NORMALIZED_MAX, OUT_OF_RANGE_SLACK, pixel_to_normalized};
 
 /// Where [`PointPolicy::Grasp`] puts the point inside a box: this fraction of the box height
 /// down from its top edge, horizontally centred.
@@ -53,40 +45,20 @@ pub enum PointPolicy {
 
 /// The pixel an image reference stands for, under `policy` for boxes.
 ///
-/// Checks every number (finite; `x1 ≤ x2`, `y1 ≤ y2` on the values as given; within the image
-/// up to [`OUT_OF_RANGE_SLACK`]), clamps into the image, then reduces a box by `policy`.
+/// Checks every number with [`orcestra_plan::image::check_image_ref`] (finite; a box with
+/// area; within the image up to [`OUT_OF_RANGE_SLACK`]; not wholly outside it), clamps into
+/// the image, then reduces a box by `policy`.
 pub fn image_ref_pixel(
     image_ref: &ImageRef,
     coordinates: ImageCoordinates,
     image_size: ImageSize,
     policy: PointPolicy,
 ) -> Result<[f64; 2], GroundingError> {
-    check_image_size(image_size)?;
-    match *image_ref {
-        ImageRef::Point([x, y]) => {
-            check_finite("x", x)?;
-            check_finite("y", y)?;
-            Ok([
-                to_pixel("x", x, coordinates, image_size.width)?,
-                to_pixel("y", y, coordinates, image_size.height)?,
-            ])
-        }
-        ImageRef::Bbox(bbox) => {
-            let [x1, y1, x2, y2] = bbox;
-            for (what, value) in [("x1", x1), ("y1", y1), ("x2", x2), ("y2", y2)] {
-                check_finite(what, value)?;
-            }
-            if x2 < x1 || y2 < y1 {
-                return Err(GroundingError::DegenerateBbox { bbox });
-            }
-            let px = [
-                to_pixel("x1", x1, coordinates, image_size.width)?,
-                to_pixel("y1", y1, coordinates, image_size.height)?,
-                to_pixel("x2", x2, coordinates, image_size.width)?,
-                to_pixel("y2", y2, coordinates, image_size.height)?,
-            ];
-            Ok(bbox_point(px, policy))
-        }
+    match orcestra_plan::image::image_ref_to_pixels(image_ref, coordinates, image_size)
+        .map_err(grounding_error)?
+    {
+        ImageRef::Point(p) => Ok(p),
+        ImageRef::Bbox(b) => Ok(bbox_point(b, policy)),
     }
 }
 
@@ -103,15 +75,6 @@ pub fn normalized_to_pixel(
     )
 }
 
-/// Pixels → Qwen3-VL normalized `[x, y]` (not clamped: a pixel outside the image gives a
-/// value outside 0–1000). Used to synthesise references in tests and benchmarks.
-pub fn pixel_to_normalized(pixel: [f64; 2], image_size: ImageSize) -> [f64; 2] {
-    [
-        pixel[0] / f64::from(image_size.width) * NORMALIZED_MAX,
-        pixel[1] / f64::from(image_size.height) * NORMALIZED_MAX,
-    ]
-}
-
 /// The preferred point of a checked, ordered box `[x1, y1, x2, y2]` (any convention).
 fn bbox_point(bbox: [f64; 4], policy: PointPolicy) -> [f64; 2] {
     let [x1, y1, x2, y2] = bbox;
@@ -122,44 +85,30 @@ fn bbox_point(bbox: [f64; 4], policy: PointPolicy) -> [f64; 2] {
     }
 }
 
-fn check_image_size(size: ImageSize) -> Result<(), GroundingError> {
-    if size.width == 0 || size.height == 0 {
-        return Err(GroundingError::InvalidCamera {
-            reason: format!("image size {}×{} is empty", size.width, size.height),
-        });
+/// The plan crate's reference problem as this crate's error.
+fn grounding_error(e: orcestra_plan::image::ImageRefError) -> GroundingError {
+    use orcestra_plan::image::ImageRefError as E;
+    match e {
+        E::NonFinite { what, value } => GroundingError::NonFinite { what, value },
+        E::DegenerateBbox { bbox } => GroundingError::DegenerateBbox { bbox },
+        E::OutsideImage { what, value, max } => GroundingError::OutsideImage { what, value, max },
+        E::WhollyOutside { bbox, max_x, max_y } => {
+            let [x1, y1, x2, y2] = bbox;
+            let (what, value, max) = if x1 >= max_x {
+                ("x1", x1, max_x)
+            } else if y1 >= max_y {
+                ("y1", y1, max_y)
+            } else if x2 <= 0.0 {
+                ("x2", x2, max_x)
+            } else {
+                ("y2", y2, max_y)
+            };
+            GroundingError::OutsideImage { what, value, max }
+        }
+        E::EmptyImage { width, height } => GroundingError::InvalidCamera {
+            reason: format!("image size {width}×{height} is empty"),
+        },
     }
-    Ok(())
-}
-
-fn check_finite(what: &'static str, value: f64) -> Result<(), GroundingError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(GroundingError::NonFinite { what, value })
-    }
-}
-
-/// One coordinate in `coordinates` → pixels along a side of `side_px` pixels, clamped.
-fn to_pixel(
-    what: &'static str,
-    value: f64,
-    coordinates: ImageCoordinates,
-    side_px: u32,
-) -> Result<f64, GroundingError> {
-    let side_px = f64::from(side_px);
-    let max = match coordinates {
-        ImageCoordinates::Normalized1000 => NORMALIZED_MAX,
-        ImageCoordinates::Pixels => side_px,
-    };
-    let slack = OUT_OF_RANGE_SLACK * max;
-    if value < -slack || value > max + slack {
-        return Err(GroundingError::OutsideImage { what, value, max });
-    }
-    let clamped = value.clamp(0.0, max);
-    Ok(match coordinates {
-        ImageCoordinates::Normalized1000 => clamped / NORMALIZED_MAX * side_px,
-        ImageCoordinates::Pixels => clamped,
-    })
 }
 
 #[cfg(test)]

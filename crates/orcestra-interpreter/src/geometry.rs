@@ -78,20 +78,9 @@ pub(crate) fn support(scene: &Scene, obj: &LabelledObject) -> Support {
 }
 
 /// Projects a world point into the image, Qwen3-VL normalized 0–1000 (unclamped); `None`
-/// behind the camera or for unusable numbers.
+/// behind the camera or for unusable numbers ([`orcestra_plan::image`]).
 pub(crate) fn project(camera: &Camera, p: &Point3<f64>) -> Option<[f64; 2]> {
-    let q = camera.world_from_camera.inverse() * p;
-    let (w, h) = (
-        f64::from(camera.image_size.width),
-        f64::from(camera.image_size.height),
-    );
-    if q.z.is_nan() || q.z <= 1e-3 || w <= 0.0 || h <= 0.0 {
-        return None;
-    }
-    let k = &camera.intrinsics;
-    let u = (k.fx * q.x / q.z + k.cx) * 1000.0 / w;
-    let v = (k.fy * q.y / q.z + k.cy) * 1000.0 / h;
-    (u.is_finite() && v.is_finite()).then_some([u, v])
+    orcestra_plan::image::project_to_normalized(camera, p)
 }
 
 fn round_down(x: f64) -> f64 {
@@ -109,7 +98,8 @@ fn round_up(x: f64) -> f64 {
 pub(crate) fn image_ref(camera: &Camera, obj: &LabelledObject) -> Option<ImageRef> {
     let projected: Option<Vec<[f64; 2]>> =
         corners(obj).iter().map(|c| project(camera, c)).collect();
-    let inside = |v: f64| (0.0..=1000.0).contains(&v);
+    const MAX: f64 = orcestra_plan::image::NORMALIZED_MAX;
+    let inside = |v: f64| (0.0..=MAX).contains(&v);
     match projected {
         Some(pts) => {
             let (mut x1, mut y1, mut x2, mut y2) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
@@ -119,10 +109,10 @@ pub(crate) fn image_ref(camera: &Camera, obj: &LabelledObject) -> Option<ImageRe
                 x2 = x2.max(u);
                 y2 = y2.max(v);
             }
-            if x2 <= 0.0 || y2 <= 0.0 || x1 >= 1000.0 || y1 >= 1000.0 {
+            if x2 <= 0.0 || y2 <= 0.0 || x1 >= MAX || y1 >= MAX {
                 return None;
             }
-            let c = |v: f64| v.clamp(0.0, 1000.0);
+            let c = |v: f64| v.clamp(0.0, MAX);
             Some(ImageRef::Bbox([
                 round_down(c(x1)),
                 round_down(c(y1)),

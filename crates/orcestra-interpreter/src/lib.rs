@@ -225,8 +225,10 @@ pub fn interpret_detailed(
             reason,
         }
     };
-    if let Some(reason) = scene_problem(scene) {
-        return Err(InterpretError::InvalidScene { reason });
+    if let Err(e) = scene.check() {
+        return Err(InterpretError::InvalidScene {
+            reason: e.to_string(),
+        });
     }
     let length = command.chars().count();
     if length > MAX_COMMAND_CHARS {
@@ -297,56 +299,4 @@ pub fn interpret_detailed(
         },
         references: built.references,
     })
-}
-
-/// The first unusable number in the scene, named by its field.
-fn scene_problem(scene: &Scene) -> Option<String> {
-    let pose_ok = |p: &nalgebra::Isometry3<f64>| {
-        p.translation.vector.iter().all(|v| v.is_finite())
-            && p.rotation.coords.iter().all(|v| v.is_finite())
-    };
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    for r in &scene.robots {
-        if !pose_ok(&r.world_from_base) {
-            return Some(format!("robot '{}': world_from_base is not finite", r.id));
-        }
-    }
-    for o in &scene.objects {
-        let h = o.shape.half_extents();
-        if !pose_ok(&o.world_from_object) {
-            return Some(format!(
-                "object '{}': world_from_object is not finite",
-                o.label
-            ));
-        }
-        if !h.iter().all(|v| v.is_finite() && *v >= 0.0) {
-            return Some(format!(
-                "object '{}': shape size is not a finite positive number",
-                o.label
-            ));
-        }
-        if o.grasp_point.is_some_and(|g| !finite(&g)) {
-            return Some(format!("object '{}': grasp_point is not finite", o.label));
-        }
-    }
-    for s in &scene.surfaces {
-        if !(finite(&s.centre)
-            && finite(&s.half_extents)
-            && s.height.is_finite()
-            && s.yaw.is_finite())
-            || s.half_extents.iter().any(|v| *v < 0.0)
-        {
-            return Some(format!("surface '{}': geometry is not finite", s.id));
-        }
-    }
-    if !(scene.floor.height.is_finite() && finite(&scene.floor.half_extents)) {
-        return Some("floor: geometry is not finite".to_owned());
-    }
-    if let Some(c) = &scene.camera {
-        let k = &c.intrinsics;
-        if !(pose_ok(&c.world_from_camera) && finite(&[k.fx, k.fy, k.cx, k.cy])) {
-            return Some("camera: intrinsics or pose not finite".to_owned());
-        }
-    }
-    None
 }

@@ -3,19 +3,15 @@
 //!
 //! The workspace is summarised as a shell around the shoulder (the first joint's origin):
 //! `min_radius ≤ |p − shoulder| ≤ max_radius`, estimated from sampled configurations and
-//! refined by position-only descent towards the extremes. Points well inside the shell count
-//! as reachable without IK (joint limits can still carve pockets out of the shell: the IK
-//! pre-solve has the last word); points near its boundary are decided by position-only IK.
-
-use std::time::Duration;
+//! refined by position-only descent towards the extremes. It is for drawing and a quick
+//! accept: points well inside the shell count as reachable without IK (joint limits can
+//! still carve pockets out of the shell: the IK pre-solve has the last word); points near or
+//! past it are decided by position-only IK, never refused by the sampled radii.
 
 use nalgebra::Point3;
 
 use crate::chain::Chain;
-use crate::ik::{
-    ArmKinematics, IkError, IkOptions, IkTarget, SolverKind, SplitMix64, descend_position,
-    random_configuration,
-};
+use crate::ik::{ArmKinematics, SplitMix64, descend_position, random_configuration};
 
 /// Outcome of [`reach_check`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,9 +116,23 @@ pub fn reach_shell(arm: &ArmKinematics) -> ReachShell {
     *arm.shell()
 }
 
-/// Whether the tip of `arm` can reach `base_from_target` (position only): outside the shell
-/// by more than 5 % of its radius → unreachable at once; well inside → reachable at once;
-/// in between → decided by position-only IK from the mid configuration.
+/// Seeds of the position-only descent that decides a point near or past the sampled shell.
+const REACH_SEEDS: usize = 48;
+/// Descent steps per seed.
+const REACH_ITERATIONS: usize = 150;
+/// Tip distance within which the descent counts a point as reachable, m: a point this close
+/// to the workspace's boundary is left to the IK solve (the pre-solve has the last word), and
+/// an unreachable one is always at least this far outside — never "0 mm".
+pub const REACH_TOLERANCE_M: f64 = 1e-3;
+
+/// Whether the tip of `arm` can reach `base_from_target` (position only, any orientation).
+///
+/// The decision is IK's, not the sampled shell's (sampling underestimates the workspace:
+/// centimetres on the UR3, decimetres on the KR 600). Beyond the sum of the link offsets →
+/// unreachable at once (a true bound); well inside the sampled shell → reachable at once (the
+/// IK pre-solve has the last word); otherwise position-only descent from the mid
+/// configuration and [`REACH_SEEDS`] seeded random ones decides, and an unreachable point
+/// reports the smallest tip distance the descent found — how far outside the workspace it is.
 pub fn reach_check(arm: &ArmKinematics, base_from_target: &Point3<f64>) -> ReachCheck {
     if !base_from_target.coords.iter().all(|v| v.is_finite()) {
         return ReachCheck {
@@ -130,46 +140,52 @@ pub fn reach_check(arm: &ArmKinematics, base_from_target: &Point3<f64>) -> Reach
             distance_outside: f64::INFINITY,
         };
     }
-    let shell = arm.shell();
-    let d = (base_from_target - shell.shoulder).norm();
-    let band = BOUNDARY_BAND * shell.max_radius;
+    let chain = arm.chain();
+    let (shoulder, bound) = chain.reach_bound();
+    let d = (base_from_target - shoulder).norm();
     let outside = |distance: f64| ReachCheck {
         reachable: false,
-        distance_outside: distance.max(f64::MIN_POSITIVE),
+        distance_outside: distance.max(REACH_TOLERANCE_M),
     };
-    if d > shell.max_radius + band {
-        return outside(d - shell.max_radius);
+    if bound.is_finite() && d > bound {
+        return outside(d - bound);
     }
-    if d < shell.min_radius - band {
-        return outside(shell.min_radius - d);
-    }
+    let shell = arm.shell();
+    let band = BOUNDARY_BAND * shell.max_radius;
     if d > shell.min_radius + band && d < shell.max_radius - band {
         return ReachCheck {
             reachable: true,
             distance_outside: 0.0,
         };
     }
-    let options = IkOptions {
-        position_tolerance: 1e-4,
-        timeout: Duration::from_millis(20),
-        max_restarts: 16,
-        ..IkOptions::default()
+    let length_scale = if bound.is_finite() && bound > 1e-6 {
+        bound
+    } else {
+        1.0
     };
-    let seed = arm.chain().mid_configuration();
-    match arm.solve_with(
-        SolverKind::Numeric,
-        &IkTarget::Position(*base_from_target),
-        &seed,
-        &options,
-    ) {
-        Ok(_) => ReachCheck {
-            reachable: true,
-            distance_outside: 0.0,
-        },
-        Err(IkError::Unreachable { distance }) => outside(distance),
-        Err(IkError::NotConverged { position_error, .. }) => outside(position_error),
-        Err(_) => outside((d - shell.max_radius).max(shell.min_radius - d).max(0.0)),
+    let mut rng = SplitMix64::new(0x2EAC_4C4E);
+    let mut q = chain.mid_configuration();
+    let mut best = f64::INFINITY;
+    for attempt in 0..=REACH_SEEDS {
+        if attempt > 0 {
+            random_configuration(chain, &mut rng, &mut q);
+        }
+        let error = descend_position(
+            chain,
+            base_from_target,
+            &mut q,
+            REACH_ITERATIONS,
+            length_scale,
+        );
+        if error <= REACH_TOLERANCE_M {
+            return ReachCheck {
+                reachable: true,
+                distance_outside: 0.0,
+            };
+        }
+        best = best.min(error);
     }
+    outside(best)
 }
 
 /// Samples `samples` configurations uniformly within the limits (seeded) and returns their

@@ -30,7 +30,10 @@ pub fn validate_plan(
         Some(robot) => kind(plan, robot.model.embodiment()),
         None => vec![skipped("the robot is not placed")],
     };
-    let (grounded, ungrounded) = grounded(plan, language, tau);
+    let mut kind = kind;
+    kind.extend(language.and_then(|l| intent_mismatch(&l.response)));
+    let image_size = scene.camera.as_ref().map(|c| c.image_size);
+    let (grounded, ungrounded) = grounded(plan, language, tau, image_size);
     let finite = finite(plan, &ungrounded);
     let no_contact = if plan.contact_allowed {
         vec![RejectionReason::ContactRequested]
@@ -109,6 +112,7 @@ fn grounded(
     plan: &MetricPlan,
     language: Option<&LanguageEvidence>,
     tau: f64,
+    image_size: Option<orcestra_plan::ImageSize>,
 ) -> (Vec<RejectionReason>, Vec<usize>) {
     let Some(language) = language else {
         return (Vec::new(), Vec::new()); // manual plans: trivially grounded
@@ -133,7 +137,10 @@ fn grounded(
         }
         // Checked whether or not a camera lifts it: a malformed reference is the model's
         // mistake, never silently replaced by the label's stored pose.
-        if let Some(detail) = image_ref_problem(g) {
+        if let Err(e) =
+            orcestra_plan::image::check_image_ref(&g.image_ref, g.coordinates, image_size)
+        {
+            let detail = e.to_string();
             reasons.push(RejectionReason::InvalidGrounding {
                 grounding_id: g.id.clone(),
                 detail,
@@ -165,36 +172,30 @@ fn grounded(
     (reasons, ungrounded)
 }
 
-/// What is wrong with a grounding's image reference: non-finite numbers, a box with no area
-/// or corners out of order, Qwen3-VL coordinates far outside 0–1000, negative pixels.
-fn image_ref_problem(g: &orcestra_plan::Grounding) -> Option<String> {
-    use orcestra_plan::{ImageCoordinates, ImageRef};
-    let values: Vec<f64> = match g.image_ref {
-        ImageRef::Bbox(b) => b.to_vec(),
-        ImageRef::Point(p) => p.to_vec(),
+/// Intent and plan must agree: an `unknown` intent is never executable; a relocation
+/// needs at least a pick and a place target (two waypoints on different targets).
+fn intent_mismatch(response: &orcestra_plan::VlmResponse) -> Option<RejectionReason> {
+    use orcestra_plan::IntentAction;
+    let intent = response.intent.action;
+    let waypoints = &response.plan.waypoints;
+    let detail = match intent {
+        IntentAction::Unknown => Some("the command was not understood".to_owned()),
+        IntentAction::Relocate => {
+            let distinct = waypoints
+                .iter()
+                .enumerate()
+                .any(|(i, a)| waypoints[..i].iter().any(|b| b.target != a.target));
+            (!distinct).then(|| {
+                format!(
+                    "a relocation needs a pick and a place target, the plan has {} waypoint(s) on {} target(s)",
+                    waypoints.len(),
+                    if waypoints.is_empty() { 0 } else { 1 }
+                )
+            })
+        }
+        _ => None,
     };
-    if !values.iter().all(|v| v.is_finite()) {
-        return Some("the image reference holds a NaN or an infinity".into());
-    }
-    // 5 % slack past the 0–1000 range, as grounding clamps it.
-    let (low, high) = match g.coordinates {
-        ImageCoordinates::Normalized1000 => (-50.0, 1050.0),
-        ImageCoordinates::Pixels => (0.0, f64::INFINITY),
-    };
-    if values.iter().any(|v| *v < low || *v > high) {
-        return Some(format!(
-            "the image reference {values:?} lies outside the image ({:?})",
-            g.coordinates
-        ));
-    }
-    if let ImageRef::Bbox([x1, y1, x2, y2]) = g.image_ref
-        && !(x2 > x1 && y2 > y1)
-    {
-        return Some(format!(
-            "the box [{x1}, {y1}, {x2}, {y2}] has no area (x1 < x2 and y1 < y2 are needed)"
-        ));
-    }
-    None
+    detail.map(|detail| RejectionReason::IntentMismatch { intent, detail })
 }
 
 /// `finite({w_j})`: every coordinate of every (grounded) waypoint is finite.

@@ -355,22 +355,23 @@ fn a_route_through_an_obstacle_is_blocked() {
 }
 
 #[test]
-fn duplicate_robot_ids_are_rejected() {
+fn duplicate_robot_ids_are_refused_with_the_scene() {
     let mut scene = default_scene();
     let mut twin = scene.robot("ur3").unwrap().clone();
     twin.world_from_base.translation.vector.y -= 0.5;
     scene.robots.push(twin);
-    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).unwrap();
-    let p = pipeline.propose(arm_plan("ur3", &[[0.3, 0.2, 0.9]]));
-    let reasons = rejected(&mut pipeline, p);
-    assert!(
-        has(
-            &reasons,
-            |r| matches!(r, RejectionReason::DuplicateRobotId { robot_id } if robot_id == "ur3")
-        ),
-        "{reasons:?}"
-    );
-    assert_nothing_executed(&pipeline);
+    match Pipeline::new(scene, PipelineOptions::default()) {
+        Err(orcestra_pipeline::PipelineError::Scene(e)) => {
+            assert_eq!(e.field, "robots[4].id", "{e}");
+            assert_eq!(
+                e.problem,
+                SceneProblem::Duplicate {
+                    value: "ur3".into()
+                }
+            );
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
@@ -492,11 +493,18 @@ fn a_scene_with_two_objects_of_one_label_is_refused() {
     let mut scene = default_scene();
     let copy = scene.objects[0].clone();
     scene.objects.push(copy);
-    let e = Pipeline::new(scene, PipelineOptions::default()).unwrap_err();
-    assert!(
-        e.to_string().contains("more than one object labelled"),
-        "{e}"
-    );
+    let label = copy_label(&scene);
+    match Pipeline::new(scene, PipelineOptions::default()) {
+        Err(orcestra_pipeline::PipelineError::Scene(e)) => {
+            assert_eq!(e.field, "objects[14].label", "{e}");
+            assert_eq!(e.problem, SceneProblem::Duplicate { value: label });
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+fn copy_label(scene: &Scene) -> String {
+    scene.objects.last().unwrap().label.clone()
 }
 
 #[test]

@@ -175,10 +175,12 @@ pub fn load<T: Document>(path: &Path) -> Result<T, DocumentError> {
 /// file's folder ([`crate::Scene::resolve_paths_against`]).
 pub fn load_scene(path: &Path) -> Result<crate::Scene, DocumentError> {
     let mut scene: crate::Scene = load(path)?;
-    scene.check().map_err(|source| DocumentError::InvalidScene {
-        origin: path.display().to_string(),
-        source,
-    })?;
+    scene
+        .check()
+        .map_err(|source| DocumentError::InvalidScene {
+            origin: path.display().to_string(),
+            source,
+        })?;
     if let Some(dir) = path.parent() {
         let dir = if dir.as_os_str().is_empty() {
             Path::new(".")

@@ -7,7 +7,8 @@ use orcestra_kinematics::presolve::{
     PresolveError, PresolveOptions, TcpWaypoint, joint_trajectory_to_start, presolve_arm_path,
 };
 use orcestra_kinematics::reach::reach_check;
-use orcestra_plan::{JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget};
+use orcestra_plan::{Floor, JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget};
+use orcestra_robot_model::{Geometry, LinkId, RobotDescription};
 
 use super::sweep::{self, SweepSpec};
 use crate::preview::Preview;
@@ -22,6 +23,10 @@ pub const SWEEP_SPACING_M: f64 = 0.01;
 /// Largest joint motion between two sweep checks, rad.
 pub const SWEEP_JOINT_STEP_RAD: f64 = 0.01;
 
+/// Clearance a moving link keeps above the floor, m: the twin aborts on any contact, and
+/// its drives track to some 0.1 mm, so touching the floor in the plan is a contact there.
+pub const FLOOR_CLEARANCE_M: f64 = 0.001;
+
 /// The arm of a placed robot: built-in closed form or the URDF's chain.
 pub fn arm_of(model: &SceneModel, robot: &PlacedRobot) -> Result<ArmKinematics, RejectionReason> {
     let description = model.description(&robot.id);
@@ -35,6 +40,32 @@ pub fn arm_of(model: &SceneModel, robot: &PlacedRobot) -> Result<ArmKinematics, 
     })
 }
 
+/// The motion an arm plan asks for, before it is swept: the move to the start configuration
+/// (an episode's `q0`) and the pre-solved path from there.
+pub struct ArmMotion {
+    /// The arm's kinematics.
+    pub arm: ArmKinematics,
+    /// Rest-to-rest move to `q0`, when the plan starts there.
+    pub to_start: Option<JointTrajectory>,
+    /// Where the path starts.
+    pub q_start: Vec<f64>,
+    /// The pre-solved TCP path.
+    pub path: orcestra_kinematics::presolve::PresolvedPath,
+}
+
+impl ArmMotion {
+    /// The whole joint trajectory (move to start, then the path) and its peak joint speed.
+    pub fn into_trajectory(self) -> (JointTrajectory, f64) {
+        match self.to_start {
+            None => (self.path.trajectory, self.path.peak_joint_speed),
+            Some(to_start) => {
+                let peak = self.path.peak_joint_speed.max(peak_speed(&to_start));
+                (sweep::concatenate(to_start, self.path.trajectory), peak)
+            }
+        }
+    }
+}
+
 /// Checks an arm plan; the preview on success.
 pub fn check(
     model: &SceneModel,
@@ -43,6 +74,39 @@ pub fn check(
     start_joints: Option<&[f64]>,
     playback_rate: f64,
 ) -> Result<Preview, Vec<RejectionReason>> {
+    let motion = motion(model, robot, world_targets, start_joints, playback_rate)?;
+    sweep_motion(model, robot, &motion)?;
+    let chain = motion.arm.chain().clone();
+    let (joint_trajectory, peak_joint_speed) = motion.into_trajectory();
+    let world_tcp_path = joint_trajectory
+        .points
+        .iter()
+        .map(|p| {
+            let t = (robot.world_from_base * chain.fk(&p.positions))
+                .translation
+                .vector;
+            [t.x, t.y, t.z]
+        })
+        .collect();
+    Ok(Preview::Arm {
+        robot_id: robot.id.clone(),
+        duration_s: joint_trajectory.duration(),
+        peak_joint_speed_rad_s: peak_joint_speed,
+        joint_trajectory,
+        world_tcp_path,
+        world_targets: world_targets.iter().map(|t| t.position).collect(),
+    })
+}
+
+/// The targets checked one by one (floor, reach, obstacles) and the motion through them
+/// pre-solved — everything of [`check`] but the sweep.
+pub fn motion(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+    start_joints: Option<&[f64]>,
+    playback_rate: f64,
+) -> Result<ArmMotion, Vec<RejectionReason>> {
     let arm = arm_of(model, robot).map_err(|r| vec![r])?;
     let base_from_world = robot.world_from_base.inverse();
     let mut reasons = Vec::new();
@@ -50,6 +114,13 @@ pub fn check(
     for (index, target) in world_targets.iter().enumerate() {
         let world = Point3::from(target.position);
         let base = base_from_world * world;
+        let floor = &model.scene().floor;
+        if world.z < floor.height && floor.contains_xy(world.x, world.y) {
+            reasons.push(RejectionReason::InsideObstacle {
+                index,
+                obstacle: "floor".into(),
+            });
+        }
         let reach = reach_check(&arm, &base);
         if !reach.reachable {
             reasons.push(RejectionReason::Unreachable {
@@ -91,9 +162,30 @@ pub fn check(
         None => None,
     };
     let q_start = start_joints.map_or_else(|| q_current.clone(), <[f64]>::to_vec);
-    let path = presolve_arm_path(&arm, &q_start, &waypoints, &options)
-        .map_err(|e| vec![presolve_reason(&e, chain.joint_names(), chain.limits())])?;
+    let path = presolve_arm_path(&arm, &q_start, &waypoints, &options).map_err(|e| {
+        vec![arm_presolve_reason(
+            &arm,
+            &e,
+            &base_from_world,
+            world_targets,
+        )]
+    })?;
+    Ok(ArmMotion {
+        arm,
+        to_start,
+        q_start,
+        path,
+    })
+}
 
+/// Sweeps the arm along its motion against the scene, the floor and itself.
+fn sweep_motion(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    motion: &ArmMotion,
+) -> Result<(), Vec<RejectionReason>> {
+    let chain = motion.arm.chain();
+    let (q_start, to_start, path) = (&motion.q_start, &motion.to_start, &motion.path);
     // Sweep the arm along the trajectory against the scene and itself.
     let description = model.description(&robot.id).ok_or_else(|| {
         vec![RejectionReason::NotPlaced {
@@ -112,7 +204,7 @@ pub fn check(
     }
     let moving = sweep::links_below_first_movable(description);
     let spec = SweepSpec {
-        self_pairs: sweep::self_collision_pairs(description, &q_start, &moving),
+        self_pairs: sweep::self_collision_pairs(description, q_start, &moving),
         moving_links: moving,
     };
     let sweep_at = |sample: usize, q: &[f64]| -> Result<(), Vec<RejectionReason>> {
@@ -124,8 +216,22 @@ pub fn check(
                     detail: e.to_string(),
                 }]
             })?;
-        match sweep::check_configuration(model, robot, description, &poses, &spec, sample) {
-            Some(reason) => Err(vec![reason]),
+        if let Some(reason) =
+            sweep::check_configuration(model, robot, description, &poses, &spec, sample)
+        {
+            return Err(vec![reason]);
+        }
+        match floor_contact(
+            description,
+            &poses,
+            &spec.moving_links,
+            &model.scene().floor,
+        ) {
+            Some(link) => Err(vec![RejectionReason::Collision {
+                sample,
+                link: description.links[link].name.clone(),
+                with: "floor".into(),
+            }]),
             None => Ok(()),
         }
     };
@@ -141,31 +247,86 @@ pub fn check(
         sweep_at,
     )?;
 
-    let (joint_trajectory, peak_joint_speed) = match to_start {
-        None => (path.trajectory, path.peak_joint_speed),
-        Some(to_start) => {
-            let peak = path.peak_joint_speed.max(peak_speed(&to_start));
-            (sweep::concatenate(to_start, path.trajectory), peak)
+    Ok(())
+}
+
+/// A pre-solve failure as a reason. An unreachable waypoint says how far outside the
+/// workspace its position is (position-only IK, in mm on screen); a waypoint whose position
+/// is reachable but not with the orientation the path holds is an IK failure saying so — never
+/// "outside by 0 mm".
+fn arm_presolve_reason(
+    arm: &ArmKinematics,
+    e: &PresolveError,
+    base_from_world: &nalgebra::Isometry3<f64>,
+    world_targets: &[WorldTcpTarget],
+) -> RejectionReason {
+    let chain = arm.chain();
+    if let PresolveError::Unreachable { waypoint, .. }
+    | PresolveError::WaypointUnsolvable { waypoint, .. } = e
+        && let Some(target) = world_targets.get(*waypoint)
+    {
+        let base = base_from_world * Point3::from(target.position);
+        let reach = reach_check(arm, &base);
+        if !reach.reachable {
+            return RejectionReason::Unreachable {
+                index: *waypoint,
+                distance: reach.distance_outside,
+            };
         }
-    };
-    let world_tcp_path = joint_trajectory
-        .points
-        .iter()
-        .map(|p| {
-            let t = (robot.world_from_base * chain.fk(&p.positions))
-                .translation
-                .vector;
-            [t.x, t.y, t.z]
+        return RejectionReason::IkFailed {
+            index: *waypoint,
+            detail: format!(
+                "its position is within reach, but not with the tool orientation the path holds ({e})"
+            ),
+        };
+    }
+    presolve_reason(e, chain.joint_names(), chain.limits())
+}
+
+/// The first of `links` whose collision shapes come within [`FLOOR_CLEARANCE_M`] of the
+/// floor (or below it) over the floor's area, at world link poses `world_from_links`. The
+/// floor is the twin's slab: a link past its edge falls free, and meets nothing.
+pub fn floor_contact(
+    description: &RobotDescription,
+    world_from_links: &[nalgebra::Isometry3<f64>],
+    links: &[LinkId],
+    floor: &Floor,
+) -> Option<LinkId> {
+    links.iter().copied().find(|&link| {
+        description.links[link].collisions.iter().any(|shape| {
+            let world_from_shape = world_from_links[link] * shape.link_from_shape;
+            let centre = world_from_shape.translation.vector;
+            lowest_point_z(&shape.geometry, &world_from_shape)
+                .is_some_and(|z| z < floor.height + FLOOR_CLEARANCE_M)
+                && floor.contains_xy(centre.x, centre.y)
         })
-        .collect();
-    Ok(Preview::Arm {
-        robot_id: robot.id.clone(),
-        duration_s: joint_trajectory.duration(),
-        peak_joint_speed_rad_s: peak_joint_speed,
-        joint_trajectory,
-        world_tcp_path,
-        world_targets: world_targets.iter().map(|t| t.position).collect(),
     })
+}
+
+/// Exact lowest world z of a primitive shape (its support point along −z); `None` for
+/// meshes, which the collision model's hulls answer.
+pub fn lowest_point_z(
+    geometry: &Geometry,
+    world_from_shape: &nalgebra::Isometry3<f64>,
+) -> Option<f64> {
+    let axes = world_from_shape.rotation.to_rotation_matrix();
+    let m = axes.matrix();
+    // z components of the shape's own x, y, z axes in the world.
+    let (ax, ay, az) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+    let centre_z = world_from_shape.translation.z;
+    let drop = match geometry {
+        Geometry::Box { half_extents } => {
+            ax.abs() * half_extents.x + ay.abs() * half_extents.y + az.abs() * half_extents.z
+        }
+        Geometry::Sphere { radius } => *radius,
+        // Axis along the shape's z: the rim's lowest point and the axis's end.
+        Geometry::Cylinder { radius, length } => {
+            az.abs() * length / 2.0 + radius * (1.0 - az * az).max(0.0).sqrt()
+        }
+        Geometry::Capsule { radius, length } => az.abs() * length / 2.0 + radius,
+        Geometry::Mesh { .. } => return None,
+    };
+    Some(centre_z - drop)
 }
 
 /// The rest-to-rest move from the arm's current joints to `q0`, refused when `q0` does not

@@ -17,9 +17,11 @@ use crate::scene_model::SceneModel;
 
 /// The ready pose the hand passes through before reaching, in the torso frame: forward of
 /// the shoulder, to its side, and up, m.
-pub const READY_FORWARD_M: f64 = 0.15;
-/// Sideways offset of the ready pose (towards the reaching hand's side), m.
-pub const READY_SIDE_M: f64 = 0.05;
+pub const READY_FORWARD_M: f64 = 0.25;
+/// Sideways offset of the ready pose (towards the reaching hand's side), m: in front of the
+/// shoulder, so that the elbow hangs clear of the torso (nearer the middle, the arm's IK
+/// tucks the elbow into the chest).
+pub const READY_SIDE_M: f64 = 0.15;
 /// Height of the ready pose above the torso frame, m.
 pub const READY_UP_M: f64 = 0.25;
 
@@ -51,6 +53,16 @@ pub const PRE_REACH_RISE_M: f64 = 0.1;
 /// Smallest distance of the projected centre of mass inside the support polygon, m.
 pub const REQUIRED_BALANCE_MARGIN_M: f64 = 0.02;
 
+/// The motion a humanoid reach asks for, before it is swept.
+pub struct HumanoidMotion {
+    /// The joint trajectory over all joints (only the arm's change).
+    pub trajectory: JointTrajectory,
+    /// The links that move with the hand.
+    pub arm_links: Vec<usize>,
+    /// Smallest balance margin at the targets, m.
+    pub min_balance_margin_m: f64,
+}
+
 /// Checks a humanoid reach; the preview on success.
 pub fn check(
     model: &SceneModel,
@@ -59,6 +71,81 @@ pub fn check(
     world_targets: &[[f64; 3]],
     playback_rate: f64,
 ) -> Result<Preview, Vec<RejectionReason>> {
+    let HumanoidMotion {
+        trajectory,
+        arm_links,
+        min_balance_margin_m,
+    } = motion(model, robot, hand, world_targets, playback_rate)?;
+    let fail = |detail: String| vec![RejectionReason::IkFailed { index: 0, detail }];
+    let description = model.description(&robot.id).ok_or_else(|| {
+        vec![RejectionReason::NotPlaced {
+            robot_id: robot.id.clone(),
+        }]
+    })?;
+    let arm = g1_arm_from_description(description, hand).map_err(|e| fail(e.to_string()))?;
+    let chain = arm.chain();
+    let q_full = model.current_joints(robot);
+    let root = description.links[description.root_link].name.clone();
+    // Sweep the arm's links against the scene, the floor and the rest of the body.
+    let spec = SweepSpec {
+        self_pairs: arm_self_pairs(description, &q_full, &arm_links),
+        moving_links: arm_links,
+    };
+    let hand_link = description
+        .link_id(chain.tip_link())
+        .map_err(|e| fail(e.to_string()))?;
+    let mut world_hand_path = Vec::with_capacity(trajectory.points.len());
+    let mut last_checked: Option<&[f64]> = None;
+    for (sample, point) in trajectory.points.iter().enumerate() {
+        let poses = model
+            .world_link_poses(robot, &root, &point.positions)
+            .map_err(|e| fail(e.to_string()))?;
+        let h = poses[hand_link].translation.vector;
+        world_hand_path.push([h.x, h.y, h.z]);
+        // Checked wherever the joints moved on by a step since the last check, and at the end.
+        let due = sample + 1 == trajectory.points.len()
+            || last_checked.is_none_or(|q| {
+                sweep::largest_joint_step(q, &point.positions) >= super::arm::SWEEP_JOINT_STEP_RAD
+            });
+        if due {
+            last_checked = Some(&point.positions);
+            if let Some(reason) =
+                sweep::check_configuration(model, robot, description, &poses, &spec, sample)
+            {
+                return Err(vec![reason]);
+            }
+            let floor = &model.scene().floor;
+            if let Some(link) =
+                super::arm::floor_contact(description, &poses, &spec.moving_links, floor)
+            {
+                return Err(vec![RejectionReason::Collision {
+                    sample,
+                    link: description.links[link].name.clone(),
+                    with: "floor".into(),
+                }]);
+            }
+        }
+    }
+    Ok(Preview::Humanoid {
+        robot_id: robot.id.clone(),
+        hand,
+        duration_s: trajectory.duration(),
+        joint_trajectory: trajectory,
+        world_hand_path,
+        world_targets: world_targets.to_vec(),
+        min_balance_margin_m,
+    })
+}
+
+/// The hand targets checked (own body, reach, IK, balance) and the joint-space reach through
+/// them — everything of [`check`] but the sweep.
+pub fn motion(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    hand: Hand,
+    world_targets: &[[f64; 3]],
+    playback_rate: f64,
+) -> Result<HumanoidMotion, Vec<RejectionReason>> {
     let description = model.description(&robot.id).ok_or_else(|| {
         vec![RejectionReason::NotPlaced {
             robot_id: robot.id.clone(),
@@ -129,6 +216,11 @@ pub fn check(
                 Ok,
             )
     };
+    // The links that move with the hand (the arm below its first joint).
+    let arm_links: Vec<usize> = sweep::links_below_first_movable(description)
+        .into_iter()
+        .filter(|&l| is_below_any(description, l, &chain.joint_names()[..1]))
+        .collect();
     let mut target_configurations = Vec::new();
     for (index, target) in world_targets.iter().enumerate() {
         let torso_target = torso_from_world * Point3::from(*target);
@@ -142,6 +234,10 @@ pub fn check(
             }
             seed = q_arm;
             configurations.push(q);
+        }
+        if let Some(obstacle) = inside_own_body(model, robot, description, &arm_links, target) {
+            reasons.push(RejectionReason::InsideObstacle { index, obstacle });
+            continue;
         }
         let reach = reach_check(&arm, &torso_target);
         if !reach.reachable {
@@ -204,49 +300,81 @@ pub fn check(
         trajectory = sweep::concatenate(trajectory, segment);
     }
 
-    // Sweep the arm's links against the scene.
-    let arm_links: Vec<usize> = sweep::links_below_first_movable(description)
-        .into_iter()
-        .filter(|&l| is_below_any(description, l, &chain.joint_names()[..1]))
-        .collect();
-    let spec = SweepSpec {
-        moving_links: arm_links,
-        self_pairs: Vec::new(),
-    };
-    let hand_link = description
-        .link_id(chain.tip_link())
-        .map_err(|e| fail(e.to_string()))?;
-    let mut world_hand_path = Vec::with_capacity(trajectory.points.len());
-    let mut last_checked: Option<&[f64]> = None;
-    for (sample, point) in trajectory.points.iter().enumerate() {
-        let poses = model
-            .world_link_poses(robot, &root, &point.positions)
-            .map_err(|e| fail(e.to_string()))?;
-        let h = poses[hand_link].translation.vector;
-        world_hand_path.push([h.x, h.y, h.z]);
-        // Checked wherever the joints moved on by a step since the last check, and at the end.
-        let due = sample + 1 == trajectory.points.len()
-            || last_checked.is_none_or(|q| {
-                sweep::largest_joint_step(q, &point.positions) >= super::arm::SWEEP_JOINT_STEP_RAD
-            });
-        if due {
-            last_checked = Some(&point.positions);
-            if let Some(reason) =
-                sweep::check_configuration(model, robot, description, &poses, &spec, sample)
-            {
-                return Err(vec![reason]);
-            }
-        }
-    }
-    Ok(Preview::Humanoid {
-        robot_id: robot.id.clone(),
-        hand,
-        duration_s: trajectory.duration(),
-        joint_trajectory: trajectory,
-        world_hand_path,
-        world_targets: world_targets.to_vec(),
+    Ok(HumanoidMotion {
+        trajectory,
+        arm_links,
         min_balance_margin_m: min_margin,
     })
+}
+
+/// Pairs of an arm link and a link of the rest of the body that may be checked against
+/// each other (the twin has no self-collision: a hand inside its own torso is validation's
+/// to refuse). Pairs overlapping at the start and adjacent bodies are left out as in
+/// [`sweep::self_collision_pairs`].
+fn arm_self_pairs(
+    description: &RobotDescription,
+    q_start: &[f64],
+    arm_links: &[usize],
+) -> Vec<(usize, usize)> {
+    let all: Vec<usize> = (0..description.links.len())
+        .filter(|&l| !description.links[l].collisions.is_empty())
+        .collect();
+    sweep::self_collision_pairs(description, q_start, &all)
+        .into_iter()
+        .filter(|(a, b)| arm_links.contains(a) != arm_links.contains(b))
+        .filter(|&(a, b)| {
+            joints_between(description, a, b).is_none_or(|n| n > SELF_PAIR_MIN_JOINTS)
+                && joints_between(description, b, a).is_none_or(|n| n > SELF_PAIR_MIN_JOINTS)
+        })
+        .collect()
+}
+
+/// Own-link pairs this close along the chain (movable joints between them) are not checked:
+/// the shoulder's primitive shapes sit against the torso by design (as a real shoulder
+/// does), and only the hand, forearm and elbow can reach into the body.
+pub const SELF_PAIR_MIN_JOINTS: usize = 3;
+
+/// Movable joints from `link` up to its ancestor `ancestor`; `None` when it is not one.
+fn joints_between(
+    description: &RobotDescription,
+    mut link: usize,
+    ancestor: usize,
+) -> Option<usize> {
+    let mut count = 0;
+    while link != ancestor {
+        let j = description.links[link].parent_joint?;
+        if description.joints[j].kind.is_movable() {
+            count += 1;
+        }
+        link = description.joints[j].parent_link;
+    }
+    Some(count)
+}
+
+/// The own link (other than the reaching arm's) a world target lies inside, as the
+/// obstacle's name: a hand target inside the torso is refused before any IK.
+fn inside_own_body(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    description: &RobotDescription,
+    arm_links: &[usize],
+    world_target: &[f64; 3],
+) -> Option<String> {
+    let arm_names: Vec<&str> = arm_links
+        .iter()
+        .map(|&l| description.links[l].name.as_str())
+        .collect();
+    let point = Point3::from(*world_target);
+    // Only the robot's own links that do not move with the hand are looked at: the scene's
+    // obstacles are the sweep's (a target on a table top is fine).
+    let (tag, _) = model.colliders().deepest_containing(&point, |tag| {
+        !matches!(tag, orcestra_grounding::ColliderTag::Robot { id, link }
+            if id == &robot.id && !arm_names.contains(&link.as_str()))
+    })?;
+    match tag {
+        orcestra_grounding::ColliderTag::Robot { link, .. } => Some(format!("own link {link}")),
+        _ => None,
+    }
 }
 
 /// Whether `link` hangs below the joint named `joint_names[0]` (the arm's first joint).
