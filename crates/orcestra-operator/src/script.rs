@@ -135,3 +135,76 @@ impl ScriptRunner {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Advances until the runner is done (or `limit` calls), collecting what each step did.
+    fn run(runner: &mut ScriptRunner, op: &mut Operator, limit: usize) -> Vec<&'static str> {
+        let mut kinds = Vec::new();
+        for _ in 0..limit {
+            match runner.advance(op) {
+                ScriptEvent::Waiting => std::thread::sleep(Duration::from_millis(1)),
+                ScriptEvent::Performed { result, step, .. } => match *result {
+                    Ok(o) => kinds.push(o.kind()),
+                    Err(e) => panic!("{step:?}: {}", e.chain()),
+                },
+                ScriptEvent::Done => return kinds,
+            }
+        }
+        panic!("the script did not finish: {kinds:?}");
+    }
+
+    #[test]
+    fn a_script_waits_for_the_twin_and_for_the_gateway_without_blocking() {
+        let mut op = Operator::new(orcestra_plan::default_scene(), None).unwrap();
+        op.set_fast_playback(true);
+        let mut runner = ScriptRunner::new(vec![
+            OperatorStep::Select("scout".into()),
+            OperatorStep::AddWaypoint([-1.7, -2.0, 0.0]),
+            OperatorStep::Preview,
+            OperatorStep::Confirm,
+            OperatorStep::WaitExecution,
+        ]);
+        let kinds = run(&mut runner, &mut op, 1_000_000);
+        assert_eq!(
+            kinds,
+            [
+                "selected",
+                "waypoint_added",
+                "validated",
+                "execution_started",
+                "executed"
+            ]
+        );
+        // A pending command holds the script until the front end answers it.
+        op.set_gateway(Some("http://127.0.0.1:9".into()));
+        let mut runner = ScriptRunner::new(vec![
+            OperatorStep::Command("move the gripper to the orange cube".into()),
+            OperatorStep::Select("ur3".into()),
+        ]);
+        assert!(matches!(
+            runner.advance(&mut op),
+            ScriptEvent::Performed { .. }
+        ));
+        assert!(matches!(runner.advance(&mut op), ScriptEvent::Waiting));
+        let camera = op
+            .scene()
+            .camera
+            .clone()
+            .expect("the default scene has a camera");
+        let request = op.take_gateway_request(camera).expect("a request to send");
+        assert!(request.command.contains("orange cube"));
+        assert!(request.scene.camera.is_some());
+        assert!(
+            op.take_gateway_request(request.camera.clone()).is_none(),
+            "sent once"
+        );
+        assert!(matches!(runner.advance(&mut op), ScriptEvent::Waiting));
+        let failed = op.apply(OperatorStep::GatewayFailed("connection refused".into()));
+        assert!(matches!(failed, Ok(StepOutcome::CommandFailed { .. })));
+        assert_eq!(run(&mut runner, &mut op, 10), ["selected"]);
+        assert_eq!(runner.performed(), 2);
+    }
+}
