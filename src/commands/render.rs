@@ -186,7 +186,10 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     };
     let stats = render_overlays_png(
         &drawn.scene,
-        args.scene.as_deref().and_then(Path::parent).map(Path::to_path_buf),
+        args.scene
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf),
         &drawn.overlays,
         camera,
         size,
