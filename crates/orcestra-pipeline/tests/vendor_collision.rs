@@ -115,6 +115,28 @@ fn the_vendor_ur3_collides_only_through_its_meshes() {
 }
 
 #[test]
+fn grounding_rays_hit_the_vendor_ur3s_mesh_hulls() {
+    use nalgebra::{Point3, Vector3};
+    use orcestra_grounding::{ColliderTag, SceneColliders, WorldRay};
+    let scene = scene();
+    let colliders = SceneColliders::from_scene(&scene).unwrap();
+    let base = scene.robots[0].world_from_base.translation.vector;
+    // Straight down onto the base: the shoulder's hull, not the table top under it.
+    let ray = WorldRay::new(Point3::new(base.x, base.y, base.z + 1.0), -Vector3::z()).unwrap();
+    let hit = colliders.cast_ray(&ray).expect("the ray hits something");
+    assert!(
+        matches!(&hit.tag, ColliderTag::Robot { id, .. } if id == "ur3"),
+        "{:?}",
+        hit.tag
+    );
+    assert!(
+        hit.point_world.z > TABLE_TOP_M + 0.05,
+        "{}",
+        hit.point_world
+    );
+}
+
+#[test]
 fn a_wrist_through_the_table_top_is_rejected_by_validation() {
     let mut pipeline = Pipeline::new(scene(), PipelineOptions::default()).unwrap();
     // From 3 cm above the table top to 13 cm below it beyond the far edge: both targets lie

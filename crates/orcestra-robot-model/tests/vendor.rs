@@ -296,3 +296,56 @@ fn our_mobile_base_and_humanoid_match_the_vendor_facts() {
         }
     }
 }
+
+/// A COLLADA collision mesh is hulled like an STL one (the vendor UR3's wrist 3 visual,
+/// used as a collision element by a URDF of our own), through the registry.
+#[test]
+fn a_collada_collision_mesh_becomes_a_convex_hull() {
+    use orcestra_plan::Embodiment;
+    use orcestra_robot_model::{CollisionGeometry, ModelRegistry};
+    let dae = vendor_dir().join("ur_description/meshes/ur3/visual/wrist3.dae");
+    assert!(dae.is_file(), "{} is missing", dae.display());
+    let dir = std::env::temp_dir().join(format!("orcestra-dae-collision-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("wrist.urdf");
+    std::fs::write(
+        &urdf,
+        format!(
+            r#"<robot name="wrist"><link name="base"><collision><geometry>
+            <mesh filename="file://{}"/></geometry></collision></link></robot>"#,
+            dae.display()
+        ),
+    )
+    .unwrap();
+    let model = RobotModel::Custom {
+        urdf: urdf.display().to_string(),
+        embodiment: Embodiment::Manipulator,
+        tip_link: None,
+    };
+    let loaded = ModelRegistry::new(PackagePath::new())
+        .get(&model, None)
+        .expect("the URDF loads");
+    assert!(
+        loaded.collision.warnings().is_empty(),
+        "{:?}",
+        loaded.collision.warnings()
+    );
+    let shapes = loaded.collision.link_shapes(0);
+    assert_eq!(shapes.len(), 1);
+    let CollisionGeometry::ConvexHull(hull) = &shapes[0].geometry else {
+        panic!("a hull, got {:?}", shapes[0].geometry)
+    };
+    assert!(hull.vertices().len() >= 8);
+    // The wrist 3 is a few centimetres across: its hull is neither a point nor metres wide.
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for v in hull.vertices() {
+        lo = lo.inf(&v.coords);
+        hi = hi.sup(&v.coords);
+    }
+    let size = hi - lo;
+    assert!(size.max() < 0.2 && size.min() > 0.01, "hull extents {size}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
