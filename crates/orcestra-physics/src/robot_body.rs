@@ -2,7 +2,8 @@
 //!
 //! Links joined by fixed joints are merged into one rigid body (a *part*) whose frame is the
 //! frame of its first link; its mass properties are the URDF inertials of all its links
-//! combined (parallel-axis theorem), and its colliders are their collision shapes (density
+//! combined (parallel-axis theorem), and its colliders are their solids of the description's
+//! collision model (primitives and mesh hulls, the geometry validation checks; density
 //! zero, so the URDF alone sets the mass). Every movable joint becomes one rapier joint
 //! between the parent and the child part:
 //!
@@ -133,7 +134,8 @@ pub struct RobotBody {
     pub part_from_link: Vec<Isometry3<f64>>,
     /// Movable joints in the description's joint-vector order.
     pub dofs: Vec<Dof>,
-    /// Collision shapes that could not be built (mesh files unreadable), as text.
+    /// Collision solids rapier could not build (a degenerate hull), as text; shapes the
+    /// collision model left out are its own warnings.
     pub warnings: Vec<String>,
 }
 

@@ -1,6 +1,8 @@
-//! Robots in the twin world: each placed robot's description loaded, its articulated body
-//! built at its placed pose, lifted onto the surface it stands on (or refused when it stands
-//! on none), and the links that touch the scene at build time listed.
+//! Robots in the twin world: each placed robot's model taken from the shared
+//! `ModelRegistry` (description and collision model, mesh hulls included), its articulated
+//! body built at its placed pose, lifted onto the surface it stands on by the registry's
+//! `support_lift` rule (or refused when it stands on none), and the links that touch the
+//! scene at build time listed.
 
 use super::*;
 
