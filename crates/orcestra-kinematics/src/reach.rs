@@ -131,7 +131,7 @@ pub const REACH_TOLERANCE_M: f64 = 1e-3;
 /// centimetres on the UR3, decimetres on the KR 600). Beyond the sum of the link offsets →
 /// unreachable at once (a true bound); well inside the sampled shell → reachable at once (the
 /// IK pre-solve has the last word); otherwise position-only descent from the mid
-/// configuration and [`REACH_SEEDS`] seeded random ones decides, and an unreachable point
+/// configuration and `REACH_SEEDS` seeded random ones decides, and an unreachable point
 /// reports the smallest tip distance the descent found — how far outside the workspace it is.
 pub fn reach_check(arm: &ArmKinematics, base_from_target: &Point3<f64>) -> ReachCheck {
     if !base_from_target.coords.iter().all(|v| v.is_finite()) {

@@ -42,7 +42,7 @@ pub struct BalanceCheck {
 
 impl TwinWorld {
     /// Balance check of a robot now, with `required_margin_m`: the kinematics' balance
-    /// model ([`orcestra_kinematics::balance`], the one validation uses) at the *simulated*
+    /// model ([`orcestra_kinematics::balance()`], the one validation uses) at the *simulated*
     /// link poses — centre of mass of all links against the support polygon of what it
     /// stands on (the feet).
     pub fn balance(

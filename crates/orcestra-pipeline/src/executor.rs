@@ -35,6 +35,9 @@ impl<'a> Motion<'a> {
     }
 }
 
+/// A closure called after every control step with what the executor shows (to animate).
+pub type Observer<'a, T> = &'a mut dyn FnMut(&T);
+
 /// Runs validated motions on a robot (the twin, a controller, a real robot).
 pub trait Executor {
     /// What an observer sees after every control step (the twin itself, for the physics
@@ -46,7 +49,7 @@ pub trait Executor {
         &mut self,
         robot_id: &str,
         motion: Motion<'_>,
-        observer: Option<&mut dyn FnMut(&Self::Observed)>,
+        observer: Option<Observer<'_, Self::Observed>>,
     ) -> Result<ExecutionReport, PipelineError>;
 }
 
@@ -65,7 +68,7 @@ impl Executor for TwinExecutor<'_> {
         &mut self,
         robot_id: &str,
         motion: Motion<'_>,
-        observer: Option<&mut dyn FnMut(&TwinWorld)>,
+        observer: Option<Observer<'_, TwinWorld>>,
     ) -> Result<ExecutionReport, PipelineError> {
         let report = match motion {
             Motion::JointTrajectory(trajectory) => self.twin.execute_joint_trajectory_with(
@@ -91,7 +94,7 @@ impl Executor for TwinWorld {
         &mut self,
         robot_id: &str,
         motion: Motion<'_>,
-        observer: Option<&mut dyn FnMut(&TwinWorld)>,
+        observer: Option<Observer<'_, TwinWorld>>,
     ) -> Result<ExecutionReport, PipelineError> {
         TwinExecutor {
             twin: self,

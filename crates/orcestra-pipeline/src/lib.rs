@@ -26,7 +26,7 @@ pub mod teach;
 pub mod validate;
 
 pub use episodes::{EpisodeError, check_episode, episode_from_plan, plan_from_episode};
-pub use executor::{Executor, Motion, TwinExecutor};
+pub use executor::{Executor, Motion, Observer, TwinExecutor};
 pub use jog::{Jog, TCP_JOG_MAX_JOINT_STEP_RAD};
 pub use lifecycle::{
     Confirmed, LanguageEvidence, Proposal, Rejected, Validated, Validation, WaypointEdit,

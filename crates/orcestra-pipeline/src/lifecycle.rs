@@ -2,7 +2,7 @@
 //! edited back to Proposed → Confirmed → executed to Done or Aborted; cancel at every step.
 //!
 //! Each stage is its own type with private fields, and each transition consumes the value it
-//! starts from. Only [`Confirmed`] can be executed, only [`Pipeline::confirm`] makes one, and
+//! starts from. Only [`Confirmed`] can be executed, only [`Pipeline::confirm`](crate::Pipeline::confirm) makes one, and
 //! it takes a [`Validated`] — so executing a plan that is unconfirmed, rejected, or edited
 //! since validation (an edit turns a `Validated` back into a [`Proposal`]) does not compile.
 //! The one path that does compile:

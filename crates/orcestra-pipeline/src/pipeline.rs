@@ -6,7 +6,7 @@ use orcestra_physics::{ExecutionReport, TwinWorld};
 use orcestra_plan::{Episode, MetricPlan, PlanMotion, Scene, VlmResponse, WorldTcpTarget};
 
 use crate::PipelineError;
-use crate::executor::{Executor, Motion};
+use crate::executor::{Executor, Motion, Observer};
 use crate::language::metric_plan_from_response;
 use crate::lifecycle::{Confirmed, Proposal, Rejected, Validated, Validation, WaypointEdit};
 use crate::log::{PlanId, SessionLog, Stage};
@@ -440,7 +440,7 @@ impl Pipeline {
         &mut self,
         confirmed: Confirmed,
         executor: &mut E,
-        observer: Option<&mut dyn FnMut(&E::Observed)>,
+        observer: Option<Observer<'_, E::Observed>>,
     ) -> Result<Execution, PipelineError> {
         let id = confirmed.id();
         let robot_id = confirmed.validated.proposal.plan.robot_id.clone();

@@ -390,7 +390,7 @@ fn is_below_any(description: &RobotDescription, mut link: usize, joint_names: &[
 
 /// Signed distance of the projected whole-body centre of mass inside the support polygon
 /// of the feet (positive inside), m: the kinematics' balance model
-/// ([`orcestra_kinematics::balance`]), the one the twin checks too.
+/// ([`orcestra_kinematics::balance()`]), the one the twin checks too.
 pub fn balance_margin(
     model: &SceneModel,
     robot: &PlacedRobot,
