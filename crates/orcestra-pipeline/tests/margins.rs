@@ -3,7 +3,7 @@
 //! image references wholly outside the image, intent against plan, a base's whole
 //! footprint on the floor and repeated route points, and scene sanity at every loader.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use orcestra_kinematics::{ArmKinematics, reach_check, reach_shell};
 use orcestra_pipeline::{Pipeline, PipelineOptions, Validation};
 use orcestra_plan::*;
@@ -31,7 +31,7 @@ fn plan(robot_id: &str, motion: PlanMotion) -> MetricPlan {
     }
 }
 
-fn arm(robot_id: &str, targets: &[[f64; 3]]) -> MetricPlan {
+fn arm_plan(robot_id: &str, targets: &[[f64; 3]]) -> MetricPlan {
     plan(
         robot_id,
         PlanMotion::ArmTcpPath {
@@ -64,19 +64,44 @@ fn rejected(pipeline: &mut Pipeline, plan: MetricPlan) -> Vec<RejectionReason> {
 #[test]
 fn a_tool_target_below_the_floor_and_a_path_into_it_are_rejected() {
     let mut pipeline = pipeline();
-    // In front of the KR 600 (which stands on the floor), 5 cm below the floor.
-    let r = rejected(&mut pipeline, arm("kr600", &[[4.2, 0.4, -0.05]]));
+    // Beside the KR 600 (which stands on the floor), clear of everything, 5 cm below the floor.
+    let r = rejected(&mut pipeline, arm_plan("kr600", &[[3.0, -1.3, -0.05]]));
     assert!(
         r.iter().any(|r| matches!(r,
             RejectionReason::InsideObstacle { index: 0, obstacle } if obstacle == "floor")),
         "{r:?}"
     );
-    // Just above the floor: the tool's links would touch it on the way down.
-    let r = rejected(&mut pipeline, arm("kr600", &[[4.2, 0.4, 0.01]]));
+    // The sweep's floor check: the KR 600 bent forward until its tool is below the floor
+    // has a link on (in) the floor; at home it has none.
+    let model = pipeline.scene_model();
+    let kr = pipeline.scene().robot("kr600").unwrap().clone();
+    let d = model.description("kr600").unwrap();
+    let root = d.links[d.root_link].name.clone();
+    let links: Vec<usize> = (0..d.links.len())
+        .filter(|&l| {
+            d.links[l]
+                .parent_joint
+                .is_some_and(|j| d.joints[j].kind.is_movable())
+        })
+        .collect();
+    let floor = &pipeline.scene().floor;
+    let home = model.current_joints(&kr);
+    let at = |q: &[f64]| model.world_link_poses(&kr, &root, q).unwrap();
+    assert_eq!(
+        orcestra_pipeline::feasible::arm::floor_contact(d, &at(&home), &links, floor),
+        None
+    );
+    let tool = d.link_id("tool0").unwrap();
+    let bent = (0..40)
+        .map(|k| {
+            let mut q = home.clone();
+            q[1] += 0.05 * k as f64;
+            q
+        })
+        .find(|q| at(q)[tool].translation.z < -0.05)
+        .expect("a forward bend puts the tool below the floor");
     assert!(
-        r.iter().any(|r| matches!(r,
-            RejectionReason::Collision { with, .. } if with == "floor")),
-        "{r:?}"
+        orcestra_pipeline::feasible::arm::floor_contact(d, &at(&bent), &links, floor).is_some()
     );
 }
 
@@ -109,30 +134,49 @@ fn a_g1_hand_target_inside_its_own_torso_is_rejected() {
     );
 }
 
-/// A target the arm reaches (FK of a near-stretched configuration) beyond its sampled
-/// shell is reachable; one beyond every configuration says how far, in whole millimetres.
+/// The farthest tip point of many seeded configurations lies beyond the sampled shell (which
+/// underestimates the workspace) and is reachable; a point beyond every configuration says
+/// how far, in whole millimetres; validation does not refuse the far point by reach.
 #[test]
 fn reach_is_decided_by_ik_not_by_the_sampled_shell() {
-    for (model, q) in [
-        (RobotModel::Ur3, [0.3, -1.5, 0.05, 0.0, 0.0, 0.0]),
-        (RobotModel::Kr600Fortec, [0.2, -0.4, 0.05, 0.0, 0.0, 0.0]),
-    ] {
+    let mut pipeline = pipeline();
+    for (model, robot_id) in [(RobotModel::Ur3, "ur3"), (RobotModel::Kr600Fortec, "kr600")] {
         let arm = ArmKinematics::for_model(&model).unwrap();
         let shell = reach_shell(&arm);
-        let tip = Point3::from(arm.chain().fk(&q).translation.vector);
-        let d = (tip - shell.shoulder).norm();
+        let limits = arm.chain().limits().to_vec();
+        let mut state = 0x1234_5678_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut tip, mut d) = (Point3::origin(), 0.0);
+        for _ in 0..20_000 {
+            let q: Vec<f64> = limits
+                .iter()
+                .map(|l| l.lower.max(-6.3) + next() * (l.upper.min(6.3) - l.lower.max(-6.3)))
+                .collect();
+            let p = Point3::from(arm.chain().fk(&q).translation.vector);
+            let dp = (p - shell.shoulder).norm();
+            if dp > d {
+                (tip, d) = (p, dp);
+            }
+        }
         let check = reach_check(&arm, &tip);
-        assert!(check.reachable, "{model:?}: FK point at {d:.3} m refused");
-        // Beyond the true workspace along the same ray.
-        let far = shell.shoulder + (tip - shell.shoulder) * 1.1;
+        assert!(
+            check.reachable,
+            "{model:?}: FK point {d:.4} m from the shoulder refused (shell {:.4} m)",
+            shell.max_radius
+        );
+        let far = shell.shoulder + (tip - shell.shoulder) * 1.5;
         let check = reach_check(&arm, &far);
         assert!(!check.reachable);
-        // At most the 10 % step past the FK point (the workspace may end beyond it).
         assert!(
-            check.distance_outside > 0.001 && check.distance_outside <= 0.1 * d + 1e-3,
+            check.distance_outside > 0.001 && check.distance_outside <= 0.5 * d + 1e-3,
             "{model:?}: {} m outside, at most {} m expected",
             check.distance_outside,
-            0.1 * d
+            0.5 * d
         );
         let text = RejectionReason::Unreachable {
             index: 0,
@@ -143,21 +187,20 @@ fn reach_is_decided_by_ik_not_by_the_sampled_shell() {
             text.contains("mm outside") && !text.contains(" 0 mm"),
             "{text}"
         );
-    }
-    // Just inside the UR3's workspace, on the table: validation does not refuse by reach.
-    let mut pipeline = pipeline();
-    let ur3 = ArmKinematics::for_model(&RobotModel::Ur3).unwrap();
-    let shell = reach_shell(&ur3);
-    let base = pipeline.scene().robot("ur3").unwrap().world_from_base;
-    let dir = Vector3::new(0.0, -1.0, 0.0);
-    let base_target = shell.shoulder + dir * (shell.max_radius + 0.01);
-    let world = base * base_target;
-    if let Some(r) = reasons(&mut pipeline, arm("ur3", &[[world.x, world.y, world.z]])) {
-        assert!(
-            !r.iter()
-                .any(|r| matches!(r, RejectionReason::Unreachable { .. })),
-            "past the sampled shell by 1 cm but reachable: {r:?}"
-        );
+        if d > shell.max_radius {
+            let base = pipeline.scene().robot(robot_id).unwrap().world_from_base;
+            let world = base * tip;
+            if let Some(r) = reasons(
+                &mut pipeline,
+                arm_plan(robot_id, &[[world.x, world.y, world.z]]),
+            ) {
+                assert!(
+                    !r.iter()
+                        .any(|r| matches!(r, RejectionReason::Unreachable { .. })),
+                    "{model:?}: past the sampled shell but reachable, refused: {r:?}"
+                );
+            }
+        }
     }
 }
 

@@ -6,8 +6,8 @@
 //! **Normalized** (Qwen3-VL) coordinates map linearly, `u = x / 1000 · width`, so 0 and
 //! 1000 are the image edges and need no rescaling when a client resizes the image.
 //!
-//! **Checks** ([`check_image_ref`]): every number finite; a box with area (`x1 < x2`,
-//! `y1 < y2`); every coordinate within the image up to [`OUT_OF_RANGE_SLACK`] of its side
+//! **Checks** ([`check_image_ref`]): every number finite; a box with its corners in order
+//! (`x1 ≤ x2`, `y1 ≤ y2`; a zero-size box is a point); every coordinate within the image up to [`OUT_OF_RANGE_SLACK`] of its side
 //! (Qwen3-VL answers slightly past 1000 at the edges; those are clamped onto the edge); and
 //! a reference wholly outside the image — a box with no part inside, however close — is
 //! refused, never clamped onto the edge.
@@ -42,8 +42,10 @@ pub enum ImageRefError {
         /// The value.
         value: f64,
     },
-    /// A box without area or with corners out of order.
-    #[error("the box {bbox:?} has no area (x1 < x2 and y1 < y2 are needed)")]
+    /// A box with its corners out of order.
+    #[error(
+        "the box {bbox:?} has no area: its corners are out of order (x1 ≤ x2 and y1 ≤ y2 are needed)"
+    )]
     DegenerateBbox {
         /// The box as given.
         bbox: [f64; 4],
@@ -116,7 +118,8 @@ pub fn sides(coordinates: ImageCoordinates, image_size: Option<ImageSize>) -> Op
     }
 }
 
-/// Checks an image reference (see the module notes). `image_size`: the image the reference
+/// Checks an image reference (see the module notes): the one set of rules validation,
+/// grounding and the gateway apply. `image_size`: the image the reference
 /// is about, when known; pixel references of an unknown image are only checked for finite,
 /// non-negative numbers and box order.
 pub fn check_image_ref(
@@ -159,11 +162,17 @@ pub fn check_image_ref(
     }
     if let ImageRef::Bbox(bbox) = *image_ref {
         let [x1, y1, x2, y2] = bbox;
-        if !(x2 > x1 && y2 > y1) {
+        if !(x2 >= x1 && y2 >= y1) {
             return Err(ImageRefError::DegenerateBbox { bbox });
         }
+        // No part inside: the overlap with the image is empty, or only an edge of a box
+        // with size (a zero-size box on the edge is a point there).
+        let outside = |lo: f64, hi: f64, max: f64| {
+            let overlap = hi.min(max) - lo.max(0.0);
+            overlap < 0.0 || (overlap == 0.0 && hi > lo)
+        };
         if let Some([max_x, max_y]) = side
-            && (x1 >= max_x || y1 >= max_y || x2 <= 0.0 || y2 <= 0.0)
+            && (outside(x1, x2, max_x) || outside(y1, y2, max_y))
         {
             return Err(ImageRefError::WhollyOutside { bbox, max_x, max_y });
         }
@@ -330,7 +339,7 @@ mod tests {
             Err(ImageRefError::WhollyOutside { .. })
         ));
         assert!(matches!(
-            check_image_ref(&ImageRef::Bbox([10.0, 10.0, 10.0, 50.0]), n, None),
+            check_image_ref(&ImageRef::Bbox([10.0, 50.0, 12.0, 10.0]), n, None),
             Err(ImageRefError::DegenerateBbox { .. })
         ));
         assert_eq!(

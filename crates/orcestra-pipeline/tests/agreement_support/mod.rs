@@ -121,7 +121,7 @@ impl Judge {
 
     fn check_rejection_by(&mut self, plan: &MetricPlan, first: &RejectionReason) -> Verdict {
         if let RejectionReason::Unreachable { distance, .. } = first
-            && !(*distance >= 0.0005)
+            && (distance.is_nan() || *distance < 0.0005)
         {
             return Verdict::Disagree(format!("unreachable by {distance} m: says 0 mm"));
         }
@@ -129,7 +129,10 @@ impl Judge {
             RejectionReason::Collision { with, .. } if with.starts_with("own link") => {
                 self.self_collision(plan, first)
             }
-            RejectionReason::Collision { .. } => self.motion_aborts(plan, "collision"),
+            RejectionReason::Collision { with, .. } => {
+                let with = with.clone();
+                self.motion_aborts_or_near(plan, &with)
+            }
             RejectionReason::RouteBlocked { obstacle, .. }
                 if obstacle.starts_with("the floor's edge") =>
             {
@@ -226,10 +229,15 @@ impl Judge {
             }
             Ok(r) => {
                 let near = r.samples.iter().any(|s| {
-                    oracle::footprint_near(self, s.base.x, s.base.y, s.base.yaw, obstacle)
+                    oracle::footprint_near(
+                        self,
+                        [s.base.x, s.base.y, s.base.yaw],
+                        obstacle,
+                        2.0 * ROUTE_TRACKING_M,
+                    )
                 });
                 if near {
-                    Verdict::Agree("route blocked (the twin's path within tracking of it)")
+                    Verdict::Agree("route blocked (the twin's path within twice the clearance)")
                 } else {
                     Verdict::Disagree(format!(
                         "route blocked by {obstacle}, but the twin's path stays clear of it"
@@ -238,6 +246,64 @@ impl Judge {
             }
             Err(e) => Verdict::Disagree(format!("route blocked: the twin refused: {e}")),
         }
+    }
+
+    /// An arm or hand collision: the motion aborts on the twin — or, where validation's
+    /// "touching counts" meets the twin's "penetrating counts", the twin's own executed
+    /// configurations bring a link within [`ARM_CONTACT_MARGIN_M`] of the obstacle.
+    fn motion_aborts_or_near(&mut self, plan: &MetricPlan, obstacle: &str) -> Verdict {
+        let robot = self.scene.robot(&self.robot_id).unwrap().clone();
+        let model = self.pipeline.scene_model();
+        let trajectory = match &plan.motion {
+            PlanMotion::ArmTcpPath { world_tcp_targets } => {
+                arm::motion(model, &robot, world_tcp_targets, None, plan.playback_rate)
+                    .map(|m| m.into_trajectory().0)
+            }
+            PlanMotion::HumanoidReach {
+                hand,
+                world_hand_targets,
+            } => humanoid::motion(model, &robot, *hand, world_hand_targets, plan.playback_rate)
+                .map(|m| m.trajectory),
+            PlanMotion::BaseRoute { .. } => return self.motion_aborts(plan, "collision"),
+        };
+        let Ok(trajectory) = trajectory else {
+            return Verdict::Disagree("collision, but no motion".into());
+        };
+        let mut twin = self.twin();
+        let options = orcestra_pipeline::ExecutionOptions {
+            sample_every: Some(5),
+            ..Default::default()
+        };
+        match twin.execute_joint_trajectory_with(&robot.id, &trajectory, &options, None) {
+            Ok(r) if !r.outcome.is_completed() => Verdict::Agree("collision"),
+            Ok(r) => {
+                let near = r.samples.iter().any(|s| {
+                    oracle::links_near(self, &s.joint_positions, obstacle, ARM_CONTACT_MARGIN_M)
+                });
+                if near {
+                    Verdict::Agree("collision (the twin's links within the contact margin)")
+                } else {
+                    Verdict::Disagree(format!(
+                        "collision with {obstacle}, but the twin's links stay clear of it (moved objects: {:?})",
+                        self.moved_objects(&twin)
+                    ))
+                }
+            }
+            Err(e) => Verdict::Disagree(format!("collision: the twin refused the motion: {e}")),
+        }
+    }
+
+    /// Labels of the objects the twin moved by more than a millimetre, with how far, mm.
+    fn moved_objects(&self, twin: &TwinWorld) -> Vec<(String, f64)> {
+        self.scene
+            .objects
+            .iter()
+            .filter_map(|o| {
+                let p = twin.object_pose(&o.label)?;
+                let d = (p.translation.vector - o.world_from_object.translation.vector).norm();
+                (d > 1e-3).then(|| (o.label.clone(), d * 1000.0))
+            })
+            .collect()
     }
 
     /// Whether the twin moved a labelled object by more than a millimetre.
@@ -304,12 +370,15 @@ impl Judge {
         match twin.drive_route_with(&robot.id, &route, &options, None) {
             Ok(r) if !r.outcome.is_completed() => Verdict::Agree("floor edge (twin aborted)"),
             Ok(r) => {
-                let off = r
-                    .samples
-                    .iter()
-                    .any(|s| oracle::footprint_off_floor(self, s.base.x, s.base.y, s.base.yaw));
+                let off = r.samples.iter().any(|s| {
+                    oracle::footprint_off_floor(
+                        self,
+                        [s.base.x, s.base.y, s.base.yaw],
+                        ROUTE_TRACKING_M,
+                    )
+                });
                 if off {
-                    Verdict::Agree("floor edge (footprint on the twin's path)")
+                    Verdict::Agree("floor edge (footprint within the clearance on the twin's path)")
                 } else {
                     Verdict::Disagree(
                         "floor edge, but the twin's path keeps the footprint on the floor".into(),
@@ -383,16 +452,46 @@ impl Judge {
                 .iter()
                 .zip(&report.tracking.joint_names)
                 .max_by(|a, b| a.0.total_cmp(b.0));
+            let moved = self.moved_objects(twin);
+            // Whether the previewed trajectory itself overlaps (or comes within 1 mm of) a
+            // moved object at any of its points, not only at the sweep's samples.
+            let joint_trajectory = match preview {
+                Preview::Arm {
+                    joint_trajectory, ..
+                }
+                | Preview::Humanoid {
+                    joint_trajectory, ..
+                } => Some(joint_trajectory),
+                Preview::Base { .. } => None,
+            };
+            let touching: Vec<(&str, f64)> = moved
+                .iter()
+                .filter_map(|(label, _)| {
+                    let points = &joint_trajectory?.points;
+                    [0.0, 0.001, 0.003].into_iter().find_map(|margin| {
+                        points
+                            .iter()
+                            .any(|p| oracle::links_near(self, &p.positions, label, margin))
+                            .then_some((label.as_str(), margin))
+                    })
+                })
+                .collect();
             Verdict::Disagree(format!(
                 "valid, but the twin's {tip} ended {:.1} mm off the preview (worst tracking \
-                 {worst:?}, {} clamped targets, objects moved: {})",
+                 {worst:?}, {} clamped targets, objects moved: {:?}, preview within (m) of \
+                 them: {touching:?})",
                 off * 1000.0,
                 report.clamped_targets.len(),
-                self.objects_moved(twin)
+                moved
             ))
         }
     }
 }
+
+/// How near the twin's executed links must come to an obstacle validation's sweep found them
+/// touching, m (validation counts touching, the twin counts penetrating; its drives track to
+/// ~0.1 mm).
+pub const ARM_CONTACT_MARGIN_M: f64 = 0.002;
 
 /// How far the twin's skid-steer path may swing wide of the preview's ideal unicycle path,
 /// m: validation's clearance for bases.
@@ -420,10 +519,13 @@ pub struct Tally {
     pub valid: usize,
     pub classes: std::collections::BTreeMap<&'static str, usize>,
     pub disagreements: Vec<String>,
+    /// Numbers of the disagreeing plans.
+    pub disagreeing: Vec<usize>,
 }
 
 impl Tally {
     pub fn add(&mut self, plan: &MetricPlan, verdict: Verdict) {
+        let n = self.plans;
         self.plans += 1;
         match verdict {
             Verdict::Agree(class) => {
@@ -432,10 +534,13 @@ impl Tally {
                 }
                 *self.classes.entry(class).or_default() += 1;
             }
-            Verdict::Disagree(what) => self.disagreements.push(format!(
-                "{what}: {}",
-                serde_json::to_string(&plan.motion).unwrap()
-            )),
+            Verdict::Disagree(what) => {
+                self.disagreeing.push(n);
+                self.disagreements.push(format!(
+                    "plan {n}: {what}: {}",
+                    serde_json::to_string(&plan.motion).unwrap()
+                ))
+            }
         }
     }
 

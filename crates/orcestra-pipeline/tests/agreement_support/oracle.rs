@@ -230,7 +230,7 @@ pub fn links_overlap_along(judge: &Judge, trajectory: &JointTrajectory, a: &str,
 
 /// Whether a corner of the base's collision shapes' boxes lies off the floor with the base
 /// at `(x, y, yaw)`.
-pub fn footprint_off_floor(judge: &Judge, x: f64, y: f64, yaw: f64) -> bool {
+pub fn footprint_off_floor(judge: &Judge, [x, y, yaw]: [f64; 3], margin: f64) -> bool {
     let robot = judge.scene.robot(&judge.robot_id).unwrap();
     let moved = orcestra_plan::PlacedRobot {
         world_from_base: orcestra_plan::planar_pose(x, y, robot.world_from_base.translation.z, yaw),
@@ -258,7 +258,7 @@ pub fn footprint_off_floor(judge: &Judge, x: f64, y: f64, yaw: f64) -> bool {
                 let c = pose
                     * s.link_from_shape
                     * Point3::new(sign(1) * e.x, sign(2) * e.y, sign(4) * e.z);
-                c.x.abs() > h[0] || c.y.abs() > h[1]
+                c.x.abs() > h[0] - margin || c.y.abs() > h[1] - margin
             })
         })
     })
@@ -320,9 +320,9 @@ fn path_poses(
         .unwrap_or_default()
 }
 
-/// Whether the base's collision shapes, grown by [`super::ROUTE_TRACKING_M`], overlap the
-/// named obstacle with the base at `(x, y, yaw)`.
-pub fn footprint_near(judge: &Judge, x: f64, y: f64, yaw: f64, obstacle: &str) -> bool {
+/// Whether the base's collision shapes, grown by `grow`, overlap the named obstacle with
+/// the base at `(x, y, yaw)`.
+pub fn footprint_near(judge: &Judge, [x, y, yaw]: [f64; 3], obstacle: &str, grow: f64) -> bool {
     let robot = judge.scene.robot(&judge.robot_id).unwrap();
     let moved = orcestra_plan::PlacedRobot {
         world_from_base: orcestra_plan::planar_pose(x, y, robot.world_from_base.translation.z, yaw),
@@ -334,9 +334,55 @@ pub fn footprint_near(judge: &Judge, x: f64, y: f64, yaw: f64, obstacle: &str) -
     let poses = model
         .world_link_poses(&moved, &root, &vec![0.0; d.dof()])
         .unwrap();
-    let grow = super::ROUTE_TRACKING_M;
-    d.links.iter().zip(&poses).any(|(link, pose)| {
-        link.collisions.iter().any(|s| {
+    shapes_near(
+        judge,
+        d,
+        &poses,
+        &(0..d.links.len()).collect::<Vec<_>>(),
+        obstacle,
+        grow,
+    )
+}
+
+/// Whether the robot's links at joints `q`, grown by `grow`, overlap the named obstacle
+/// (`floor`, a surface, an object or another robot's link).
+pub fn links_near(judge: &Judge, q: &[f64], obstacle: &str, grow: f64) -> bool {
+    let robot = judge.scene.robot(&judge.robot_id).unwrap();
+    let model = judge.pipeline.scene_model();
+    let d = model.description(&robot.id).unwrap();
+    let root = d.links[d.root_link].name.clone();
+    let Ok(poses) = model.world_link_poses(robot, &root, q) else {
+        return false;
+    };
+    let links: Vec<usize> = (0..d.links.len()).collect();
+    if obstacle == "floor" {
+        let floor = judge.scene.floor.height;
+        return links.iter().any(|&l| {
+            d.links[l].collisions.iter().any(|s| {
+                orcestra_pipeline::feasible::arm::lowest_point_z(
+                    &s.geometry,
+                    &(poses[l] * s.link_from_shape),
+                )
+                .is_some_and(|z| z < floor + grow)
+            })
+        });
+    }
+    shapes_near(judge, d, &poses, &links, obstacle, grow)
+}
+
+fn shapes_near(
+    judge: &Judge,
+    d: &orcestra_robot_model::RobotDescription,
+    poses: &[Isometry3<f64>],
+    links: &[usize],
+    obstacle: &str,
+    grow: f64,
+) -> bool {
+    let model = judge.pipeline.scene_model();
+    let own = judge.robot_id.clone();
+    links.iter().any(|&l| {
+        let pose = &poses[l];
+        d.links[l].collisions.iter().any(|s| {
             let grown = match &s.geometry {
                 Geometry::Box { half_extents } => Geometry::Box {
                     half_extents: half_extents.add_scalar(grow),
@@ -358,6 +404,7 @@ pub fn footprint_near(judge: &Judge, x: f64, y: f64, yaw: f64, obstacle: &str) -
                 .colliders()
                 .first_overlap(&grown, &(pose * s.link_from_shape), |tag| {
                     text(tag) != obstacle
+                        || matches!(tag, orcestra_grounding::ColliderTag::Robot { id, .. } if id == &own)
                 })
                 .is_some()
         })
