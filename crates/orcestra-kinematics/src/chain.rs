@@ -223,7 +223,7 @@ impl Chain {
     /// A point on the first joint's axis (its origin, which its own motion does not move
     /// for a revolute joint) and an upper bound on the tip's distance from it: the sum of the
     /// constant offsets between consecutive joints plus prismatic travel.
-    pub(crate) fn reach_bound(&self) -> (Point3<f64>, f64) {
+    pub fn reach_bound(&self) -> (Point3<f64>, f64) {
         let Some(first) = self.prev_from_joint.first() else {
             return (Point3::from(self.last_from_tip.translation.vector), 0.0);
         };

@@ -42,11 +42,23 @@ fn reach_check_inside_and_outside() {
         let check = reach_check(&arm, &p);
         assert!(check.reachable, "{}: {check:?}", chain.tip_link());
         assert_eq!(check.distance_outside, 0.0);
-        // Far away: unreachable, with the distance to the shell.
+        // Far away: unreachable, with the distance beyond the chain's true reach bound (the
+        // sum of its link offsets from the shoulder), which lies at or beyond the shell.
         let far = shell.shoulder + Vector3::new(0.0, 1.0, 0.0) * (2.0 * shell.max_radius);
         let check = reach_check(&arm, &far);
         assert!(!check.reachable);
-        assert!((check.distance_outside - shell.max_radius).abs() < 1e-9);
+        let (shoulder, bound) = chain.reach_bound();
+        assert!(
+            bound >= shell.max_radius - 1e-9,
+            "{bound} < {}",
+            shell.max_radius
+        );
+        let beyond = (far - shoulder).norm() - bound;
+        assert!(
+            (check.distance_outside - beyond).abs() < 1e-9,
+            "{check:?} vs {beyond}"
+        );
+        assert!(check.distance_outside <= shell.max_radius + 1e-9);
         // Just beyond the shell: decided by IK, still unreachable with a positive distance.
         let near = shell.shoulder + Vector3::new(1.0, 0.0, 0.0) * (shell.max_radius * 1.02);
         let check = reach_check(&arm, &near);
