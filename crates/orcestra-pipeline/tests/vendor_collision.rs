@@ -14,9 +14,7 @@ use orcestra_plan::*;
 use orcestra_robot_model::{CollisionGeometry, Geometry, ModelRegistry};
 
 fn vendor_ur3_urdf() -> PathBuf {
-    let dir = std::env::var_os("ORCESTRA_VENDOR_ROBOTS")
-        .map(PathBuf::from)
-        .expect("set ORCESTRA_VENDOR_ROBOTS to the vendor robot descriptions (../shared/robots)");
+    let dir = orcestra_test_support::vendor_robots_dir();
     let urdf = dir.join("ur_description/urdf/ur3.urdf");
     assert!(urdf.is_file(), "{} is missing", urdf.display());
     urdf

@@ -32,9 +32,9 @@ mod tests {
         let scene = default_scene();
         assert_eq!(scene.name, "default");
         assert_eq!(scene.robots.len(), 4);
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../assets/scenes/default.json");
-        let from_file = crate::io::load_scene(&path).unwrap();
+        // Unit tests run in the crate's folder: the file is two levels up.
+        let path = std::path::Path::new("../../assets/scenes/default.json");
+        let from_file = crate::io::load_scene(path).unwrap();
         assert_eq!(scene, from_file, "the embedded scene is the file's content");
     }
 }

@@ -11,7 +11,7 @@ use parry3d_f64::math::Vector;
 use parry3d_f64::shape::ConvexPolyhedron;
 
 use crate::mesh::load_mesh;
-use crate::tree::{Geometry, LinkId, ModelWarning, RobotDescription};
+use crate::tree::{Geometry, LeftOutReason, LinkId, ModelWarning, RobotDescription};
 
 /// The convex hull of a collision mesh, in the shape frame (the URDF `<mesh scale>`
 /// applied), metres.
@@ -302,9 +302,12 @@ impl CollisionModel {
     }
 }
 
-fn solid(geometry: &Geometry) -> Result<CollisionGeometry, String> {
+fn solid(geometry: &Geometry) -> Result<CollisionGeometry, LeftOutReason> {
     if let Geometry::Mesh { path, scale } = geometry {
-        let mesh = load_mesh(path).map_err(|e| e.to_string())?;
+        let mesh = load_mesh(path).map_err(|e| LeftOutReason::MeshUnreadable {
+            path: path.clone(),
+            detail: e.to_string(),
+        })?;
         let points: Vec<Point3<f64>> = mesh
             .vertices()
             .map(|v| {
@@ -317,10 +320,9 @@ fn solid(geometry: &Geometry) -> Result<CollisionGeometry, String> {
             .collect();
         return ConvexHull::from_points(path, &points)
             .map(|h| CollisionGeometry::ConvexHull(Arc::new(h)))
-            .ok_or_else(|| format!("mesh {} spans no volume", path.display()));
+            .ok_or_else(|| LeftOutReason::NoVolume { path: path.clone() });
     }
-    CollisionGeometry::from_primitive(geometry)
-        .ok_or_else(|| format!("degenerate collision geometry {geometry:?}"))
+    CollisionGeometry::from_primitive(geometry).ok_or(LeftOutReason::DegeneratePrimitive)
 }
 
 #[cfg(test)]

@@ -27,6 +27,6 @@ pub use mesh::{MeshData, MeshError, MeshPart, load_mesh};
 pub use package_path::PackagePath;
 pub use registry::{LoadedModel, ModelRegistry, OffSurface, SURFACE_TOLERANCE_M};
 pub use tree::{
-    Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, ModelWarning, Rgba,
-    RobotDescription, Shape,
+    Geometry, Inertial, Joint, JointId, JointKind, JointLimits, LeftOutReason, Link, LinkId,
+    ModelWarning, Rgba, RobotDescription, Shape,
 };

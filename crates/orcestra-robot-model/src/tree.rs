@@ -207,8 +207,30 @@ pub enum ModelWarning {
         /// The link.
         link: String,
         /// Why.
-        reason: String,
+        reason: LeftOutReason,
     },
+}
+
+/// Why a collision element has no solid in the collision model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LeftOutReason {
+    /// The mesh file could not be read or parsed.
+    #[error("mesh {} cannot be read: {detail}", path.display())]
+    MeshUnreadable {
+        /// The mesh file.
+        path: std::path::PathBuf,
+        /// What the mesh loader said.
+        detail: String,
+    },
+    /// The mesh's vertices span no volume (flat or a single point): no convex hull.
+    #[error("mesh {} spans no volume", path.display())]
+    NoVolume {
+        /// The mesh file.
+        path: std::path::PathBuf,
+    },
+    /// A primitive of zero or negative size.
+    #[error("degenerate collision primitive")]
+    DegeneratePrimitive,
 }
 
 impl std::fmt::Display for ModelWarning {

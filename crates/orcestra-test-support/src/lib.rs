@@ -2,8 +2,8 @@
 //! single-robot scenes, joint moves timed by the kinematics crate, the vendor robot
 //! descriptions, pixel comparisons and temporary folders.
 //!
-//! Only ever a dev-dependency (the layering check in `cargo xtask layers` enforces it), so
-//! the build-time paths below never reach a shipped crate.
+//! Only ever a dev-dependency (the layering check in `cargo xtask layers` enforces it); it
+//! finds the workspace at run time, so no build-time path is compiled in.
 
 use std::path::PathBuf;
 
@@ -12,9 +12,16 @@ use orcestra_kinematics::presolve::joint_trajectory_to_start;
 use orcestra_plan::{JointTrajectory, PlacedRobot, RobotModel, Scene, SupportSurface};
 use orcestra_robot_model::builtin_description;
 
-/// The workspace root (a build-time path: tests only).
+/// The workspace root: the nearest folder at or above the working directory (cargo runs a
+/// test in its package's folder) that holds `Cargo.lock` — found at run time, so no
+/// build-time path is compiled in.
 pub fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    let start = std::env::current_dir().expect("a working directory");
+    start
+        .ancestors()
+        .find(|dir| dir.join("Cargo.lock").is_file() && dir.join("assets").is_dir())
+        .unwrap_or_else(|| panic!("no workspace root at or above {}", start.display()))
+        .to_path_buf()
 }
 
 /// The default scene (all four robots, three tables, 14 objects), loaded strictly from
