@@ -361,6 +361,7 @@ fn run_case(scene: &Scene, case: &DemoCase, out: &std::path::Path) -> Result<Dem
                 position: [p.x + offset[0], p.y + offset[1], p.z + offset[2]],
                 orientation: None,
                 note: format!("above {label}"),
+                joints: None,
             })
         })
         .collect::<Result<Vec<_>, Failure>>()?;

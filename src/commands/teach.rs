@@ -129,6 +129,7 @@ fn taught_motion(model: &RobotModel, waypoints: &str) -> Result<PlanMotion, Fail
                     position,
                     orientation: None,
                     note: "taught".into(),
+                    joints: None,
                 })
                 .collect(),
         }),

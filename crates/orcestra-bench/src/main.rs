@@ -6,6 +6,7 @@
 //! `cargo run --release -p orcestra-bench -- grounding --json`
 //! `cargo run --release -p orcestra-bench -- render --json`
 //! `cargo run --release -p orcestra-bench -- jog --json`
+//! `cargo run --release -p orcestra-bench -- planning --json`
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -15,6 +16,7 @@ mod grounding;
 mod ik;
 mod jog;
 mod physics;
+mod planning;
 mod presolve;
 mod render;
 
@@ -41,6 +43,8 @@ enum Command {
     Render(render::Args),
     /// One joint-jog and one TCP-jog step through the operator API on the default scene.
     Jog(jog::Args),
+    /// Joint-space planning: valid plans between random target pairs, UR3 and KR 600.
+    Planning(planning::Args),
 }
 
 fn main() -> Result<()> {
@@ -52,5 +56,6 @@ fn main() -> Result<()> {
         Command::Gateway(args) => gateway::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Jog(args) => jog::run(&args),
+        Command::Planning(args) => planning::run(&args),
     }
 }

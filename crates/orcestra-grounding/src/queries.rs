@@ -11,9 +11,9 @@ use std::borrow::Cow;
 
 use nalgebra::{Isometry3, Point3};
 use orcestra_robot_model::{CollisionGeometry, Geometry};
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Rotation};
-use parry3d_f64::query::intersection_test;
+use parry3d_f64::query::{contact, intersection_test};
 use parry3d_f64::shape::{Cylinder, Shape};
 
 use crate::colliders::{ColliderShape, ColliderTag, SceneColliders, link_shape};
@@ -62,6 +62,30 @@ fn shapes_overlap(a: &ColliderShape, pose_a: &Pose, b: &ColliderShape, pose_b: &
             Ok(i) => i.intersecting,
             Err(_) => {
                 tracing::warn!("unsupported shape pair in an overlap test: counted as overlapping");
+                true
+            }
+        })
+    })
+}
+
+/// Whether two shapes come within `margin` of each other (touching and overlapping
+/// included). An unsupported pair counts as within (a clearance check must not pass what
+/// it cannot test).
+fn shapes_within(
+    a: &ColliderShape,
+    pose_a: &Pose,
+    b: &ColliderShape,
+    pose_b: &Pose,
+    margin: f64,
+) -> bool {
+    if margin <= 0.0 {
+        return shapes_overlap(a, pose_a, b, pose_b);
+    }
+    a.with_parry(pose_a, |sa, pa| {
+        b.with_parry(pose_b, |sb, pb| match contact(pa, sa, pb, sb, margin) {
+            Ok(c) => c.is_some(),
+            Err(_) => {
+                tracing::warn!("unsupported shape pair in a clearance test: counted as too close");
                 true
             }
         })
@@ -127,6 +151,32 @@ impl SceneColliders {
         candidates.into_iter().find_map(|i| {
             let c = self.colliders.get(i as usize)?;
             (!skip(&c.tag) && shapes_overlap(&shape, &pose, &c.shape, &c.world_from_shape))
+                .then(|| c.tag.clone())
+        })
+    }
+
+    /// The collider with the lowest index that comes within `margin` of `geometry` placed at
+    /// `world_from_shape` (overlapping and touching included), among those `skip` returns
+    /// `false` for: a clearance test, for planners that keep away from what they pass.
+    /// `margin` 0 is [`SceneColliders::first_overlap`].
+    pub fn first_within<G: QueryGeometry + ?Sized>(
+        &self,
+        geometry: &G,
+        world_from_shape: &Isometry3<f64>,
+        margin: f64,
+        skip: impl Fn(&ColliderTag) -> bool,
+    ) -> Option<ColliderTag> {
+        if !(margin > 0.0) {
+            return self.first_overlap(geometry, world_from_shape, skip);
+        }
+        let shape = query_shape(geometry)?;
+        let pose = pose_from_isometry(world_from_shape);
+        let aabb = shape.aabb(&pose).loosened(margin);
+        let mut candidates: Vec<u32> = self.bvh.intersect_aabb(&aabb).collect();
+        candidates.sort_unstable();
+        candidates.into_iter().find_map(|i| {
+            let c = self.colliders.get(i as usize)?;
+            (!skip(&c.tag) && shapes_within(&shape, &pose, &c.shape, &c.world_from_shape, margin))
                 .then(|| c.tag.clone())
         })
     }

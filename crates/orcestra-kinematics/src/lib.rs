@@ -11,6 +11,7 @@ pub mod error;
 pub mod humanoid;
 pub mod ik;
 pub mod mobile;
+pub mod planning;
 pub mod presolve;
 pub mod reach;
 pub mod spline;
@@ -25,6 +26,10 @@ pub use reach::{
 };
 
 pub use mobile::{GoToGoal, RouteError, SkidSteer, base_route, preview_route, route_length};
+pub use planning::{
+    JointPlan, JointPlanError, JointPlanOptions, JointTarget, SegmentKind, ToolFreedom,
+    plan_joint_path,
+};
 pub use presolve::{
     PresolveError, PresolveOptions, PresolvedPath, TcpWaypoint, joint_trajectory_to_start,
     presolve_arm_path,

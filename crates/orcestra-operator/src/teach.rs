@@ -37,6 +37,7 @@ fn plan_for(robot: &PlacedRobot, points: &[Point3<f64>]) -> MetricPlan {
                     position: [p.x, p.y, p.z],
                     orientation: None,
                     note: "taught".into(),
+                    joints: None,
                 })
                 .collect(),
         },
@@ -55,6 +56,7 @@ fn plan_for(robot: &PlacedRobot, points: &[Point3<f64>]) -> MetricPlan {
         motion,
         contact_allowed: false,
         playback_rate: TAUGHT_RATE,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     }
 }
 
@@ -248,7 +250,7 @@ impl Operator {
             return Err(OperatorError::SessionBusy);
         };
         let robot_id = v.plan().robot_id.clone();
-        self.pending_episode = pipeline.episode_of(&format!("desktop-{robot_id}"), v.plan());
+        self.pending_episode = pipeline.episode_of(&format!("desktop-{robot_id}"), &v);
         let confirmed = pipeline.confirm(*v);
         let mut job = ExecutionJob::spawn(pipeline, twin, confirmed);
         job.fast = self.fast_playback;

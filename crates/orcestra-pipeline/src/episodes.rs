@@ -44,6 +44,7 @@ pub fn plan_from_episode(
                             .orientation
                             .map(|q| rotate_xyzw(&world_from_base.rotation, q)),
                         note: format!("episode {} p{}", episode.name, i + 1),
+                        joints: w.joints.clone(),
                     }
                 })
                 .collect(),
@@ -75,7 +76,40 @@ pub fn plan_from_episode(
         motion,
         contact_allowed: false,
         playback_rate: episode.playback_rate,
+        arm_path: episode.arm_path,
     })
+}
+
+/// Writes what validation chose into an arm episode: the path kind the preview drives, and
+/// at each waypoint the tool orientation (base frame) and joint configuration. Other
+/// embodiments, and previews that do not fit the waypoints, leave it unchanged.
+pub fn record_choices(episode: &mut Episode, preview: &crate::Preview, robot: &PlacedRobot) {
+    let crate::Preview::Arm {
+        path,
+        target_joints,
+        world_target_orientations,
+        ..
+    } = preview
+    else {
+        return;
+    };
+    let EpisodeWaypoints::Tcp(waypoints) = &mut episode.waypoints else {
+        return;
+    };
+    if target_joints.len() != waypoints.len() || world_target_orientations.len() != waypoints.len()
+    {
+        return;
+    }
+    let base_from_world = robot.world_from_base.inverse();
+    for ((w, q), o) in waypoints
+        .iter_mut()
+        .zip(target_joints)
+        .zip(world_target_orientations)
+    {
+        w.joints = Some(q.clone());
+        w.orientation = Some(rotate_xyzw(&base_from_world.rotation, *o));
+    }
+    episode.arm_path = *path;
 }
 
 /// The episode a plan records on `robot` (standing where it stood when the plan was
@@ -98,6 +132,7 @@ pub fn episode_from_plan(
                         orientation: t
                             .orientation
                             .map(|q| rotate_xyzw(&base_from_world.rotation, q)),
+                        joints: t.joints.clone(),
                     }
                 })
                 .collect(),
@@ -142,6 +177,7 @@ pub fn episode_from_plan(
         waypoints,
         playback_rate: plan.playback_rate,
         created: orcestra_plan::io::now_rfc3339(),
+        arm_path: plan.arm_path,
     }
 }
 
@@ -269,10 +305,12 @@ mod tests {
                     position: [0.3, 0.1, 0.9],
                     orientation: Some([q.i, q.j, q.k, q.w]),
                     note: String::new(),
+                    joints: None,
                 }],
             },
             contact_allowed: false,
             playback_rate: 0.4,
+            arm_path: orcestra_plan::ArmPath::Cartesian,
         };
         let episode = episode_from_plan("e", &plan, &recorded_on, vec![0.0; 6]);
         let EpisodeWaypoints::Tcp(w) = &episode.waypoints else {
@@ -318,6 +356,7 @@ mod tests {
             },
             contact_allowed: false,
             playback_rate: 0.5,
+            arm_path: orcestra_plan::ArmPath::Cartesian,
         };
         let episode = episode_from_plan("e", &plan, &ur3_at(0.0, 0.0, 0.0), vec![0.0; 6]);
         let mut kuka = ur3_at(0.0, 0.0, 0.0);

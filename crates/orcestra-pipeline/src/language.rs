@@ -154,6 +154,7 @@ pub fn metric_plan_from_response(
                         (Some(l), None) => format!("object: {l}"),
                         _ => "metric".to_owned(),
                     },
+                    joints: None,
                 })
                 .collect(),
         },
@@ -179,6 +180,8 @@ pub fn metric_plan_from_response(
         motion,
         contact_allowed: proposal.contact_allowed,
         playback_rate,
+        // The operator named targets, not a tool path: target to target in joint space.
+        arm_path: orcestra_plan::ArmPath::JointSpace,
     };
     let evidence = LanguageEvidence {
         command: command.to_owned(),

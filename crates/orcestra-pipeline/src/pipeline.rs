@@ -7,6 +7,7 @@ use orcestra_plan::{Episode, MetricPlan, PlanMotion, Scene, VlmResponse, WorldTc
 
 use crate::PipelineError;
 use crate::executor::{Executor, Motion, Observer};
+use crate::feasible::arm_plan::PlanningOptions;
 use crate::language::metric_plan_from_response;
 use crate::lifecycle::{Confirmed, Proposal, Rejected, Validated, Validation, WaypointEdit};
 use crate::log::{PlanId, SessionLog, Stage};
@@ -22,6 +23,8 @@ pub struct PipelineOptions {
     pub point_policy: PointPolicy,
     /// Playback rate ρ of language plans (default 0.5).
     pub playback_rate: f64,
+    /// Joint-space planning: time budget and the tool's orientation freedom.
+    pub planning: PlanningOptions,
 }
 
 impl Default for PipelineOptions {
@@ -30,6 +33,7 @@ impl Default for PipelineOptions {
             tau: 0.5,
             point_policy: PointPolicy::Grasp,
             playback_rate: 0.5,
+            planning: PlanningOptions::default(),
         }
     }
 }
@@ -150,6 +154,10 @@ impl Pipeline {
                 "playback rate {rate} must lie in (0, 1]"
             )));
         }
+        options
+            .planning
+            .check()
+            .map_err(PipelineError::InvalidOption)?;
         Ok(Pipeline {
             model: SceneModel::new(scene)?,
             options,
@@ -254,12 +262,17 @@ impl Pipeline {
         Ok(proposal)
     }
 
-    /// The episode that `plan` records when it is confirmed now: waypoints relative to its
-    /// robot's current base pose, `q0` the robot's current joints (`None`: robot not here).
-    pub fn episode_of(&self, name: &str, plan: &MetricPlan) -> Option<Episode> {
+    /// The episode that a validated plan records when it is confirmed now: waypoints
+    /// relative to its robot's current base pose, `q0` the robot's current joints, and what
+    /// validation chose — the path kind driven, each arm target's tool orientation and IK
+    /// branch — so a replay drives the same motion (`None`: robot not here).
+    pub fn episode_of(&self, name: &str, validated: &Validated) -> Option<Episode> {
+        let plan = validated.plan();
         let robot = self.model.scene().robot(&plan.robot_id)?;
         let q0 = self.model.current_joints(robot);
-        Some(crate::episode_from_plan(name, plan, robot, q0))
+        let mut episode = crate::episode_from_plan(name, plan, robot, q0);
+        crate::episodes::record_choices(&mut episode, validated.preview(), robot);
+        Some(episode)
     }
 
     /// Proposes a language plan: grounds the response `R` into a metric plan.
@@ -315,6 +328,7 @@ impl Pipeline {
             proposal.language.as_ref(),
             proposal.start_joints.as_deref(),
             self.options.tau,
+            &self.options.planning,
         );
         match preview {
             Some(preview) if report.valid => {
@@ -492,6 +506,7 @@ fn apply_edit(plan: &mut MetricPlan, edit: &WaypointEdit) -> Result<(), Pipeline
             let t = w.get_mut(*index).ok_or_else(|| bad(*index))?;
             t.position = *position;
             t.note = "edited".into();
+            t.joints = None;
         }
         (
             PlanMotion::ArmTcpPath {
@@ -508,6 +523,7 @@ fn apply_edit(plan: &mut MetricPlan, edit: &WaypointEdit) -> Result<(), Pipeline
                     position: *position,
                     orientation: None,
                     note: "edited".into(),
+                    joints: None,
                 },
             );
         }

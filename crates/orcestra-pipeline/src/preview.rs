@@ -1,6 +1,6 @@
 //! The preview: exactly what will run if the operator confirms, ready to render.
 
-use orcestra_plan::{BaseRoute, Hand, JointTrajectory};
+use orcestra_plan::{ArmPath, BaseRoute, Hand, JointTrajectory};
 use serde::Serialize;
 
 /// The motion a validated plan will execute, sample for sample.
@@ -21,6 +21,17 @@ pub enum Preview {
         duration_s: f64,
         /// Largest joint speed, rad/s.
         peak_joint_speed_rad_s: f64,
+        /// How the path is driven: the taught TCP path, or joint space target to target
+        /// (the TCP then moves on the curve `world_tcp_path` shows).
+        path: ArmPath,
+        /// Why the driven path differs from the one asked for, when it does (a taught path
+        /// replaced by the joint-space path through the same waypoints): shown with the
+        /// preview, for the operator to confirm or cancel.
+        path_note: Option<String>,
+        /// The joint configuration chosen at each target (the IK branch).
+        target_joints: Vec<Vec<f64>>,
+        /// The tool orientation chosen at each target, world `[x, y, z, w]`.
+        world_target_orientations: Vec<[f64; 4]>,
     },
     /// A mobile base's route and the predicted path of the go-to-goal controller.
     Base {

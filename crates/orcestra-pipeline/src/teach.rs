@@ -77,6 +77,7 @@ pub fn teach_in_scene(
         motion: request.motion.clone(),
         contact_allowed: false,
         playback_rate: request.playback_rate,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     };
     let proposal = pipeline.propose(plan.clone());
     let validated = match pipeline.validate(proposal) {
@@ -86,7 +87,7 @@ pub fn teach_in_scene(
         }
     };
     let episode = pipeline
-        .episode_of(&request.name, &plan)
+        .episode_of(&request.name, &validated)
         .ok_or_else(|| PipelineError::NotInScene(request.robot_id.clone()))?;
     tracing::info!(episode = %episode.name, robot = %request.robot_id, "episode taught");
     Ok(TaughtEpisode {

@@ -19,6 +19,7 @@ pub fn validate_plan(
     language: Option<&LanguageEvidence>,
     start_joints: Option<&[f64]>,
     tau: f64,
+    planning: &crate::feasible::arm_plan::PlanningOptions,
 ) -> (ValidationReport, Option<crate::Preview>) {
     let scene = model.scene();
     let placed = placed(scene, &plan.robot_id);
@@ -49,7 +50,7 @@ pub fn validate_plan(
     } else if !finite.is_empty() || !ungrounded.is_empty() {
         vec![skipped("some waypoints are not finite or not grounded")]
     } else {
-        match feasible::check(model, plan, start_joints) {
+        match feasible::check(model, plan, start_joints, planning) {
             Feasibility::Feasible(p) => {
                 preview = Some(*p);
                 Vec::new()

@@ -168,6 +168,7 @@ fn taught_plans_for_every_embodiment_validate() {
         motion,
         contact_allowed: false,
         playback_rate: 0.5,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     };
     let arm = manual(
         "kr600",
@@ -176,6 +177,7 @@ fn taught_plans_for_every_embodiment_validate() {
                 position: [4.6, 0.3, 1.4],
                 orientation: None,
                 note: String::new(),
+                joints: None,
             }],
         },
     );
@@ -252,13 +254,18 @@ fn an_arm_episode_replays_through_its_q0_wherever_the_arm_stands_now() {
                     position,
                     orientation: None,
                     note: String::new(),
+                    joints: None,
                 })
                 .collect(),
         },
         contact_allowed: false,
         playback_rate: 0.5,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     };
-    let episode = recorder.episode_of("e", &plan).unwrap();
+    let mut recorder = recorder;
+    let proposal = recorder.propose(plan);
+    let recorded = valid(&mut recorder, proposal);
+    let episode = recorder.episode_of("e", &recorded).unwrap();
     let q0 = episode.q0.clone();
     assert_eq!(q0.len(), 6);
 

@@ -25,11 +25,13 @@ fn arm_plan(robot_id: &str, targets: &[[f64; 3]]) -> MetricPlan {
                     position,
                     orientation: None,
                     note: String::new(),
+                    joints: None,
                 })
                 .collect(),
         },
         contact_allowed: false,
         playback_rate: 0.5,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     }
 }
 

@@ -28,6 +28,7 @@ fn plan(robot_id: &str, motion: PlanMotion) -> MetricPlan {
         motion,
         contact_allowed: false,
         playback_rate: 1.0,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     }
 }
 
@@ -41,6 +42,7 @@ fn arm_plan(robot_id: &str, targets: &[[f64; 3]]) -> MetricPlan {
                     position,
                     orientation: None,
                     note: String::new(),
+                    joints: None,
                 })
                 .collect(),
         },

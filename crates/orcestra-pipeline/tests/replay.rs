@@ -20,6 +20,7 @@ fn tcp_targets(points: &[[f64; 3]]) -> PlanMotion {
                 position,
                 orientation: None,
                 note: "taught".into(),
+                joints: None,
             })
             .collect(),
     }
@@ -158,7 +159,7 @@ fn a_g1_hand_episode_replays_with_balance() {
     let Validation::Valid(validated) = pipeline.validate(proposal) else {
         panic!("the demo's G1 reach validates");
     };
-    let episode = pipeline.episode_of("reach", validated.plan()).unwrap();
+    let episode = pipeline.episode_of("reach", &validated).unwrap();
     assert_eq!(episode.embodiment, Embodiment::Humanoid);
     let report = replay_in_scene(scene, &episode, None, None).unwrap();
     assert!(report.outcome.is_completed(), "{:?}", report.outcome);

@@ -75,11 +75,13 @@ fn tcp_plan(targets: &[[f64; 3]]) -> MetricPlan {
                     position,
                     orientation: None,
                     note: String::new(),
+                    joints: None,
                 })
                 .collect(),
         },
         contact_allowed: false,
         playback_rate: 0.5,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     }
 }
 

@@ -37,11 +37,15 @@ pub struct Episode {
     pub playback_rate: f64,
     /// Creation time, RFC 3339 UTC.
     pub created: String,
+    /// How an arm's path was driven when it was validated: the taught TCP path, or joint
+    /// space target to target (version 2; version-1 files are Cartesian).
+    #[serde(default, skip_serializing_if = "crate::ArmPath::is_cartesian")]
+    pub arm_path: crate::ArmPath,
 }
 
 impl Episode {
     /// Current format version.
-    pub const SCHEMA_VERSION: u32 = 1;
+    pub const SCHEMA_VERSION: u32 = 2;
 
     /// Number of waypoints.
     pub fn waypoint_count(&self) -> usize {
@@ -80,7 +84,8 @@ pub enum EpisodeWaypoints {
 }
 
 /// An arm TCP target in the base frame: a position, with an orientation when one was taught
-/// (position-only targets keep the start orientation of the tool).
+/// or chosen at validation (position-only targets of a Cartesian path keep the start
+/// orientation of the tool), and the configuration validation chose there.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TcpWaypoint {
@@ -89,4 +94,9 @@ pub struct TcpWaypoint {
     /// TCP orientation in the base frame `[x, y, z, w]`, when taught.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orientation: Option<[f64; 4]>,
+    /// The joint configuration chosen at this target when the episode was validated (the
+    /// IK branch), in the arm's joint order; a replay drives it when it still reaches the
+    /// target and is free (version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<Vec<f64>>,
 }

@@ -12,6 +12,12 @@ pub trait Document: Serialize + DeserializeOwned {
     const KIND: &'static str;
     /// The version this build reads and writes.
     const VERSION: u32;
+    /// The oldest version this build still reads (migrated to [`Document::VERSION`] on load).
+    const OLDEST_VERSION: u32 = Self::VERSION;
+    /// Brings a document read in an older version up to [`Document::VERSION`].
+    fn migrate(self) -> Self {
+        self
+    }
 }
 
 impl Document for crate::Scene {
@@ -21,6 +27,13 @@ impl Document for crate::Scene {
 impl Document for crate::Episode {
     const KIND: &'static str = "episode";
     const VERSION: u32 = crate::Episode::SCHEMA_VERSION;
+    /// Version 1 had no recorded path kind or target configurations: it replays as a
+    /// Cartesian path, every orientation and branch chosen anew.
+    const OLDEST_VERSION: u32 = 1;
+    fn migrate(mut self) -> Self {
+        self.schema_version = Self::VERSION;
+        self
+    }
 }
 impl Document for crate::VlmResponse {
     const KIND: &'static str = "vlm_response";
@@ -119,7 +132,11 @@ pub fn from_json_str<T: Document>(text: &str, origin: &str) -> Result<T, Documen
     let probe: VersionProbe =
         serde_json::from_str(text).map_err(|e| parse_error(&e, String::new()))?;
     let found = probe.schema_version;
-    if found.as_ref().and_then(|v| v.as_u64()) != Some(u64::from(T::VERSION)) {
+    let known = found
+        .as_ref()
+        .and_then(|v| v.as_u64())
+        .is_some_and(|v| (u64::from(T::OLDEST_VERSION)..=u64::from(T::VERSION)).contains(&v));
+    if !known {
         return Err(DocumentError::UnsupportedVersion {
             origin: origin.to_owned(),
             kind: T::KIND,
@@ -133,7 +150,7 @@ pub fn from_json_str<T: Document>(text: &str, origin: &str) -> Result<T, Documen
         parse_error(e.inner(), if field == "." { String::new() } else { field })
     })?;
     de.end().map_err(|e| parse_error(&e, String::new()))?;
-    Ok(value)
+    Ok(T::migrate(value))
 }
 
 /// serde_json appends " at line L column C"; the error carries them as fields already.

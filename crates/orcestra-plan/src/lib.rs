@@ -24,7 +24,7 @@ pub mod vlm;
 pub use default_scene::default_scene;
 pub use episode::{Episode, EpisodeWaypoints, TcpWaypoint};
 pub use io::{Document, DocumentError};
-pub use plan::{MetricPlan, PlanMotion, PlanSource, WorldTcpTarget};
+pub use plan::{ArmPath, MetricPlan, PlanMotion, PlanSource, WorldTcpTarget};
 pub use pose::{PoseJson, planar_pose, yaw_of};
 pub use robot::{Embodiment, Hand, RobotModel};
 pub use scene::{

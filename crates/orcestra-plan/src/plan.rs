@@ -27,6 +27,31 @@ pub struct MetricPlan {
     /// Playback rate ρ in (0, 1] for execution and the saved episode.
     #[serde(default = "default_rate")]
     pub playback_rate: f64,
+    /// How an arm plan's path is driven (ignored by other embodiments): language plans go
+    /// target to target in joint space, taught plans follow the TCP spline.
+    #[serde(default, skip_serializing_if = "ArmPath::is_cartesian")]
+    pub arm_path: ArmPath,
+}
+
+/// How an arm moves between its targets.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmPath {
+    /// The tool follows the smooth TCP path through the targets (taught paths). When no IK
+    /// branch makes it feasible, validation offers the joint-space path through the same
+    /// targets instead, labelled as such in the preview.
+    #[default]
+    Cartesian,
+    /// Target to target in joint space: IK over all branches and the orientations the tool
+    /// allows, a straight joint segment where it is free, else a sampled route.
+    JointSpace,
+}
+
+impl ArmPath {
+    /// Whether this is [`ArmPath::Cartesian`] (the default, left out of files).
+    pub fn is_cartesian(&self) -> bool {
+        *self == ArmPath::Cartesian
+    }
 }
 
 fn default_rate() -> f64 {
@@ -120,6 +145,10 @@ pub struct WorldTcpTarget {
     /// What the target came from (`grounding g1: orange cube`, `taught`).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub note: String,
+    /// A joint configuration to reach the target in (an episode's recorded IK branch), in
+    /// the arm's joint order; used when it reaches the target and is free.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<Vec<f64>>,
 }
 
 /// Where a plan came from.

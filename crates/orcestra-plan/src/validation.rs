@@ -217,6 +217,41 @@ pub enum RejectionReason {
         /// What is missing or contradictory.
         detail: String,
     },
+    /// The arm already collides where it stands, so no motion starts from there.
+    StartInCollision {
+        /// Robot link.
+        link: String,
+        /// What it touches.
+        with: String,
+    },
+    /// Every IK solution at a target collides (every branch and allowed orientation).
+    TargetBlocked {
+        /// Waypoint index.
+        index: usize,
+        /// What the shortest solution hits, `link` on `with`.
+        link: String,
+        /// The obstacle.
+        with: String,
+    },
+    /// No collision-free route to a target was found: the straight joint-space segment is
+    /// blocked and the sampling planner found no way around within its samples.
+    NoPath {
+        /// Waypoint index.
+        index: usize,
+        /// What blocks the straight segment, `link` on `with`.
+        link: String,
+        /// The obstacle.
+        with: String,
+    },
+    /// The planner's time budget ran out before a route to a target was found.
+    PlannerTimeout {
+        /// Waypoint index.
+        index: usize,
+        /// The budget, ms.
+        budget_ms: u64,
+        /// What blocks the straight segment (`link` on `with`), when known.
+        blocked_by: String,
+    },
     /// The plan asks for contact (α = true).
     ContactRequested,
     /// Not evaluated because an earlier condition makes it undecidable (e.g. no robot).
@@ -283,6 +318,9 @@ impl RejectionReason {
             | R::NonFinite { index }
             | R::NonUnitOrientation { index, .. }
             | R::Unreachable { index, .. }
+            | R::TargetBlocked { index, .. }
+            | R::NoPath { index, .. }
+            | R::PlannerTimeout { index, .. }
             | R::IkFailed { index, .. }
             | R::InsideObstacle { index, .. }
             | R::OffFloor { index }
@@ -340,6 +378,11 @@ impl std::fmt::Display for RejectionReason {
             R::NonFinite { index } => {
                 write!(f, "waypoint {} has a NaN or infinite coordinate", index + 1)
             }
+            R::Unreachable { index, distance } if *distance < 0.0005 => write!(
+                f,
+                "waypoint {} is at the edge of the workspace (less than 1 mm outside)",
+                index + 1
+            ),
             R::Unreachable { index, distance } => write!(
                 f,
                 "waypoint {} is {:.0} mm outside the workspace",
@@ -407,6 +450,29 @@ impl std::fmt::Display for RejectionReason {
             R::IntentMismatch { intent, detail } => {
                 write!(f, "the intent `{intent:?}` does not fit the plan: {detail}")
             }
+            R::StartInCollision { link, with } => write!(
+                f,
+                "the arm already touches `{with}` with link `{link}` where it stands: move it free first"
+            ),
+            R::TargetBlocked { index, link, with } => write!(
+                f,
+                "waypoint {} cannot be reached without a collision: in every IK branch and tool orientation a link hits something (the shortest: `{link}` on `{with}`)",
+                index + 1
+            ),
+            R::NoPath { index, link, with } => write!(
+                f,
+                "no collision-free path to waypoint {}: the direct move is blocked (`{link}` on `{with}`) and the planner found no way around",
+                index + 1
+            ),
+            R::PlannerTimeout {
+                index,
+                budget_ms,
+                blocked_by,
+            } => write!(
+                f,
+                "the planner ran out of its {budget_ms} ms budget before finding a path to waypoint {} (the direct move is blocked by {blocked_by})",
+                index + 1
+            ),
             R::ContactRequested => write!(f, "the plan asks for contact (α), which is refused"),
             R::Skipped { because } => write!(f, "not checked: {because}"),
         }

@@ -20,14 +20,17 @@ fn sample_episode() -> Episode {
             TcpWaypoint {
                 position: [0.3, 0.1, 0.2],
                 orientation: None,
+                joints: None,
             },
             TcpWaypoint {
                 position: [0.25, -0.1, 0.3],
                 orientation: Some([0.0, 0.0, 0.0, 1.0]),
+                joints: None,
             },
         ]),
         playback_rate: 0.5,
         created: "2026-12-12T14:00:00Z".into(),
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     }
 }
 
@@ -197,6 +200,7 @@ fn floats_round_trip_exactly() {
     episode.waypoints = EpisodeWaypoints::Tcp(vec![TcpWaypoint {
         position: [1.9000000000000004, 0.1 + 0.2, -2.2250738585072014e-308],
         orientation: None,
+        joints: None,
     }]);
     episode.q0 = vec![
         std::f64::consts::PI,

@@ -251,6 +251,52 @@ impl ClosedForm {
     }
 
     /// Every branch with every whole-turn shift within the limits, polished.
+    /// One solution per geometric branch (up to 8), each joint shifted by whole turns to
+    /// the value nearest `seed` within the limits, polished against the chain; branches that
+    /// coincide or fall outside the limits are dropped.
+    pub(crate) fn branches_near(
+        &self,
+        chain: &Chain,
+        target: &Isometry3<f64>,
+        seed: &[f64],
+    ) -> Vec<Vec<f64>> {
+        let hint: [f64; 6] = std::array::from_fn(|i| seed.get(i).copied().unwrap_or(0.0));
+        let Ok(branches) = self.branches(target, &hint) else {
+            return Vec::new();
+        };
+        let limits = chain.limits();
+        let mut out: Vec<Vec<f64>> = Vec::with_capacity(8);
+        'branch: for (theta, _) in branches
+            .theta
+            .iter()
+            .zip(branches.valid)
+            .filter(|(_, v)| *v)
+        {
+            let mut q = [0.0; 6];
+            for i in 0..6 {
+                match nearest_turn(theta[i], hint[i], &limits[i]) {
+                    Some(v) => q[i] = v,
+                    None => continue 'branch,
+                }
+            }
+            let (pe, re) = polish(chain, target, &mut q, POLISH_ABOVE);
+            if pe > ALL_SOLUTIONS_TOLERANCE || re > ALL_SOLUTIONS_TOLERANCE {
+                continue;
+            }
+            if !q.iter().zip(limits).all(|(v, l)| l.contains(*v)) {
+                continue;
+            }
+            if out
+                .iter()
+                .any(|k| k.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9))
+            {
+                continue;
+            }
+            out.push(q.to_vec());
+        }
+        out
+    }
+
     pub(crate) fn all_solutions(&self, chain: &Chain, target: &Isometry3<f64>) -> Vec<Vec<f64>> {
         let Ok(branches) = self.branches(target, &[0.0; 6]) else {
             return Vec::new();

@@ -422,6 +422,16 @@ impl ArmKinematics {
         }
     }
 
+    /// One closed-form solution of `base_from_tip` per IK branch (UR and OPW: up to 8),
+    /// each shifted by whole turns nearest `seed` within the limits: the candidates a
+    /// planner chooses a branch from. Empty without a closed form or when nothing reaches.
+    pub fn branch_solutions(&self, base_from_tip: &Isometry3<f64>, seed: &[f64]) -> Vec<Vec<f64>> {
+        match &self.closed_form {
+            Some(cf) if seed.len() == 6 => cf.branches_near(&self.chain, base_from_tip, seed),
+            _ => Vec::new(),
+        }
+    }
+
     /// Every closed-form solution of `base_from_tip` within the limits: all 8 branches (UR:
     /// shoulder left/right × elbow up/down × wrist flip; OPW: the same), each with every
     /// whole-turn shift the limits allow (unlimited joints: shifts within ±2π). Each is

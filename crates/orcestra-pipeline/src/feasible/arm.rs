@@ -1,16 +1,23 @@
 //! `feasible_e` for manipulators: reach, obstacles at the targets, the IK pre-solve of the
 //! whole spline from the arm's current joints, and the arm swept along the trajectory.
 
-use nalgebra::Point3;
+use nalgebra::{Point3, UnitQuaternion};
 use orcestra_kinematics::ik::ArmKinematics;
 use orcestra_kinematics::presolve::{
-    PresolveError, PresolveOptions, TcpWaypoint, joint_trajectory_to_start, presolve_arm_path,
+    PresolveError, PresolveOptions, PresolvedPath, TcpWaypoint, joint_trajectory_to_start,
+    presolve_arm_path,
 };
 use orcestra_kinematics::reach::reach_check;
-use orcestra_plan::{Floor, JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget};
+use orcestra_plan::{
+    ArmPath, Floor, JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget,
+};
 use orcestra_robot_model::{Geometry, LinkId, RobotDescription};
 
-use super::sweep::{self, SweepSpec};
+use super::arm_plan::{
+    ArmCollision, JointSpaceMotion, PLANNER_COARSE_STEP_RAD, PlanningOptions, joint_space_motion,
+    joint_targets, move_to_configuration, tool_freedom, xyzw,
+};
+use super::sweep;
 use crate::preview::Preview;
 use crate::scene_model::SceneModel;
 
@@ -41,29 +48,91 @@ pub fn arm_of(model: &SceneModel, robot: &PlacedRobot) -> Result<ArmKinematics, 
 }
 
 /// The motion an arm plan asks for, before it is swept: the move to the start configuration
-/// (an episode's `q0`) and the pre-solved path from there.
+/// (an episode's `q0`) and the path from there.
 pub struct ArmMotion {
     /// The arm's kinematics.
     pub arm: ArmKinematics,
-    /// Rest-to-rest move to `q0`, when the plan starts there.
+    /// Move to `q0`, when the plan starts there.
     pub to_start: Option<JointTrajectory>,
     /// Where the path starts.
     pub q_start: Vec<f64>,
-    /// The pre-solved TCP path.
-    pub path: orcestra_kinematics::presolve::PresolvedPath,
+    /// The path's joint trajectory (from `q_start`).
+    pub trajectory: JointTrajectory,
+    /// Arc length of the TCP at each trajectory point of a Cartesian path (its sweep is
+    /// also spaced along the TCP path); `None` for joint-space paths.
+    pub arc_length: Option<Vec<f64>>,
+    /// How the path is driven.
+    pub path: ArmPath,
+    /// Why the path is not the one asked for, when it is not (a joint-space fallback, a
+    /// joint-space approach to a taught path's first waypoint).
+    pub path_note: Option<String>,
+    /// The configuration at each target.
+    pub target_joints: Vec<Vec<f64>>,
+    /// The tool orientation at each target, base frame.
+    pub base_target_orientations: Vec<UnitQuaternion<f64>>,
 }
 
 impl ArmMotion {
     /// The whole joint trajectory (move to start, then the path) and its peak joint speed.
     pub fn into_trajectory(self) -> (JointTrajectory, f64) {
+        let path_peak = peak_speed(&self.trajectory);
         match self.to_start {
-            None => (self.path.trajectory, self.path.peak_joint_speed),
+            None => (self.trajectory, path_peak),
             Some(to_start) => {
-                let peak = self.path.peak_joint_speed.max(peak_speed(&to_start));
-                (sweep::concatenate(to_start, self.path.trajectory), peak)
+                let peak = path_peak.max(peak_speed(&to_start));
+                (sweep::concatenate(to_start, self.trajectory), peak)
             }
         }
     }
+
+    /// A Cartesian motion from a pre-solved TCP path.
+    fn cartesian(
+        arm: ArmKinematics,
+        to_start: Option<JointTrajectory>,
+        q_start: Vec<f64>,
+        path: PresolvedPath,
+        waypoints: &[TcpWaypoint],
+    ) -> ArmMotion {
+        let (target_joints, base_target_orientations) = waypoint_configurations(&path, waypoints);
+        ArmMotion {
+            arm,
+            to_start,
+            q_start,
+            trajectory: path.trajectory,
+            arc_length: Some(path.arc_length),
+            path: ArmPath::Cartesian,
+            path_note: None,
+            target_joints,
+            base_target_orientations,
+        }
+    }
+}
+
+/// The configuration and TCP orientation at each waypoint of a pre-solved path: the first
+/// sample at or after the previous one that lies on the waypoint.
+fn waypoint_configurations(
+    path: &PresolvedPath,
+    waypoints: &[TcpWaypoint],
+) -> (Vec<Vec<f64>>, Vec<UnitQuaternion<f64>>) {
+    let mut from = 0;
+    let mut joints = Vec::with_capacity(waypoints.len());
+    let mut orientations = Vec::with_capacity(waypoints.len());
+    for w in waypoints {
+        let k = (from..path.base_from_tcp_samples.len())
+            .find(|&k| {
+                (path.base_from_tcp_samples[k].translation.vector - w.position.coords).norm() < 1e-6
+            })
+            .unwrap_or(path.base_from_tcp_samples.len().saturating_sub(1));
+        from = k;
+        if let (Some(point), Some(pose)) = (
+            path.trajectory.points.get(k),
+            path.base_from_tcp_samples.get(k),
+        ) {
+            joints.push(point.positions.clone());
+            orientations.push(pose.rotation);
+        }
+    }
+    (joints, orientations)
 }
 
 /// Checks an arm plan; the preview on success.
@@ -73,10 +142,35 @@ pub fn check(
     world_targets: &[WorldTcpTarget],
     start_joints: Option<&[f64]>,
     playback_rate: f64,
+    arm_path: ArmPath,
+    planning: &PlanningOptions,
 ) -> Result<Preview, Vec<RejectionReason>> {
-    let motion = motion(model, robot, world_targets, start_joints, playback_rate)?;
-    sweep_motion(model, robot, &motion)?;
+    let motion = match arm_path {
+        ArmPath::JointSpace => joint_space_swept(
+            model,
+            robot,
+            world_targets,
+            start_joints,
+            playback_rate,
+            planning,
+        )?,
+        ArmPath::Cartesian => cartesian_or_fallback(
+            model,
+            robot,
+            world_targets,
+            start_joints,
+            playback_rate,
+            planning,
+        )?,
+    };
     let chain = motion.arm.chain().clone();
+    let (path, path_note) = (motion.path, motion.path_note.clone());
+    let target_joints = motion.target_joints.clone();
+    let world_target_orientations = motion
+        .base_target_orientations
+        .iter()
+        .map(|q| xyzw(&(robot.world_from_base.rotation * q)))
+        .collect();
     let (joint_trajectory, peak_joint_speed) = motion.into_trajectory();
     let world_tcp_path = joint_trajectory
         .points
@@ -95,18 +189,259 @@ pub fn check(
         joint_trajectory,
         world_tcp_path,
         world_targets: world_targets.iter().map(|t| t.position).collect(),
+        path,
+        path_note,
+        target_joints,
+        world_target_orientations,
     })
 }
 
-/// The targets checked one by one (floor, reach, obstacles) and the motion through them
-/// pre-solved — everything of [`check`] but the sweep.
-pub fn motion(
+/// A taught Cartesian path: the TCP spline from the arm's branch; else, the same spline
+/// from the first waypoint reached in joint space on another branch; else the joint-space
+/// path through the same waypoints, labelled. Every candidate is swept; the reasons of the
+/// spline and of the joint-space path when none holds.
+fn cartesian_or_fallback(
     model: &SceneModel,
     robot: &PlacedRobot,
     world_targets: &[WorldTcpTarget],
     start_joints: Option<&[f64]>,
     playback_rate: f64,
+    planning: &PlanningOptions,
 ) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let cartesian_reasons = match motion(model, robot, world_targets, start_joints, playback_rate)
+        .and_then(|m| sweep_motion(model, robot, &m).map(|()| m))
+    {
+        Ok(m) => return Ok(m),
+        Err(reasons) => reasons,
+    };
+    // Targets the plan cannot have (outside reach, inside an obstacle): no fallback helps.
+    if !planning.cartesian_fallback
+        || cartesian_reasons.iter().any(|r| {
+            matches!(
+                r,
+                RejectionReason::InsideObstacle { .. } | RejectionReason::NonFinite { .. }
+            )
+        })
+    {
+        return Err(cartesian_reasons);
+    }
+    if let Ok(m) = other_start_branch(
+        model,
+        robot,
+        world_targets,
+        start_joints,
+        playback_rate,
+        planning,
+    ) {
+        return Ok(m);
+    }
+    let first = cartesian_reasons
+        .first()
+        .map_or_else(String::new, ToString::to_string);
+    match joint_space_swept(
+        model,
+        robot,
+        world_targets,
+        start_joints,
+        playback_rate,
+        planning,
+    ) {
+        Ok(mut m) => {
+            m.path_note = Some(format!(
+                "the taught TCP path is not feasible ({first}); this is the joint-space path through the same waypoints"
+            ));
+            Ok(m)
+        }
+        Err(joint_reasons) => {
+            let mut reasons = cartesian_reasons;
+            reasons.extend(joint_reasons.into_iter().filter(|r| r.to_string() != first));
+            Err(reasons)
+        }
+    }
+}
+
+/// The taught spline from its first waypoint, reached in joint space on the IK branch (of
+/// the first waypoint's taught or held orientation) with the shortest joint travel that
+/// makes the whole path feasible.
+fn other_start_branch(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+    start_joints: Option<&[f64]>,
+    playback_rate: f64,
+    planning: &PlanningOptions,
+) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let (arm, waypoints) = targets(model, robot, world_targets)?;
+    if waypoints.len() < 2 {
+        return Err(Vec::new()); // the joint-space path is the whole plan then
+    }
+    let (to_start, q_start) = start(model, robot, &arm, start_joints, playback_rate, planning)?;
+    let chain = arm.chain();
+    let first = &waypoints[0];
+    let orientation = first
+        .orientation
+        .unwrap_or_else(|| chain.fk(&q_start).rotation);
+    let pose = nalgebra::Isometry3::from_parts(first.position.coords.into(), orientation);
+    let mut branches = arm.branch_solutions(&pose, &q_start);
+    if let Some(recorded) = world_targets[0].joints.as_ref() {
+        branches.insert(0, recorded.clone());
+    }
+    branches.sort_by(|a, b| {
+        sweep::largest_joint_step(&q_start, a).total_cmp(&sweep::largest_joint_step(&q_start, b))
+    });
+    let collision = ArmCollision::new(model, robot, chain, &q_start).map_err(|r| vec![r])?;
+    let options = PresolveOptions {
+        playback_rate,
+        ..PresolveOptions::default()
+    };
+    let budget = PlanningOptions {
+        budget: planning.budget / 4,
+        ..planning.clone()
+    };
+    for q_branch in branches.iter().take(8) {
+        if !chain.within_limits(q_branch) || !collision.is_free(q_branch) {
+            continue;
+        }
+        let Ok(approach) = move_to_configuration(
+            chain,
+            &collision,
+            &q_start,
+            q_branch,
+            &budget,
+            playback_rate,
+        ) else {
+            continue;
+        };
+        let Ok(path) = presolve_arm_path(&arm, q_branch, &waypoints[1..], &options) else {
+            continue;
+        };
+        let to_path = match &to_start {
+            Some(t) => sweep::concatenate(t.clone(), approach),
+            None => approach,
+        };
+        let mut m = ArmMotion::cartesian(
+            arm.clone(),
+            Some(to_path),
+            q_branch.clone(),
+            path,
+            &waypoints[1..],
+        );
+        m.target_joints.insert(0, q_branch.clone());
+        m.base_target_orientations.insert(0, orientation);
+        m.path_note = Some(
+            "waypoint 1 is approached in joint space on another IK branch; the taught TCP path runs from there".into(),
+        );
+        if sweep_motion(model, robot, &m).is_ok() {
+            return Ok(m);
+        }
+    }
+    Err(Vec::new())
+}
+
+/// The joint-space path through the plan's targets, swept: planned with the coarse check
+/// step first, and again at the sweep's step when the sweep refuses the coarse plan.
+fn joint_space_swept(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+    start_joints: Option<&[f64]>,
+    playback_rate: f64,
+    planning: &PlanningOptions,
+) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let plan = |step| {
+        joint_space(
+            model,
+            robot,
+            world_targets,
+            start_joints,
+            playback_rate,
+            planning,
+            step,
+        )
+    };
+    let coarse = plan(PLANNER_COARSE_STEP_RAD)?;
+    match sweep_motion(model, robot, &coarse) {
+        Ok(()) => Ok(coarse),
+        Err(_) => {
+            let fine = plan(SWEEP_JOINT_STEP_RAD)?;
+            sweep_motion(model, robot, &fine)?;
+            Ok(fine)
+        }
+    }
+}
+
+/// The plan's targets as a joint-space path (language plans, and the fallback of taught
+/// paths), its segments checked every `check_step_rad`.
+fn joint_space(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+    start_joints: Option<&[f64]>,
+    playback_rate: f64,
+    planning: &PlanningOptions,
+    check_step_rad: f64,
+) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let (arm, waypoints) = targets(model, robot, world_targets)?;
+    let (to_start, q_start) = start(model, robot, &arm, start_joints, playback_rate, planning)?;
+    let collision = ArmCollision::new(model, robot, arm.chain(), &q_start).map_err(|r| vec![r])?;
+    let recorded: Vec<Option<Vec<f64>>> = world_targets.iter().map(|t| t.joints.clone()).collect();
+    let targets = joint_targets(&waypoints, &recorded);
+    let freedom = tool_freedom(robot, planning);
+    let JointSpaceMotion { plan, trajectory } = joint_space_motion(
+        &arm,
+        &collision,
+        &q_start,
+        &targets,
+        &freedom,
+        planning,
+        playback_rate,
+        check_step_rad,
+    )
+    .map_err(|r| vec![r])?;
+    Ok(ArmMotion {
+        arm,
+        to_start,
+        q_start,
+        trajectory,
+        arc_length: None,
+        path: ArmPath::JointSpace,
+        path_note: None,
+        target_joints: plan.target_joints,
+        base_target_orientations: plan.target_orientations,
+    })
+}
+
+/// The move to an episode's `q0` (planned around obstacles) and where the path starts.
+fn start(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    arm: &ArmKinematics,
+    start_joints: Option<&[f64]>,
+    playback_rate: f64,
+    planning: &PlanningOptions,
+) -> Result<(Option<JointTrajectory>, Vec<f64>), Vec<RejectionReason>> {
+    let q_current = model.current_joints(robot);
+    let Some(q0) = start_joints else {
+        return Ok((None, q_current));
+    };
+    let chain = arm.chain();
+    check_start_configuration(chain, q0)?;
+    let to_start = if sweep::largest_joint_step(&q_current, q0) == 0.0 {
+        move_to_start(chain, &q_current, q0, playback_rate)?
+    } else {
+        let collision = ArmCollision::new(model, robot, chain, &q_current).map_err(|r| vec![r])?;
+        move_to_configuration(chain, &collision, &q_current, q0, planning, playback_rate)
+            .map_err(|r| vec![r])?
+    };
+    Ok((Some(to_start), q0.to_vec()))
+}
+
+/// The targets checked one by one (floor, reach, obstacles), in the base frame.
+fn targets(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+) -> Result<(ArmKinematics, Vec<TcpWaypoint>), Vec<RejectionReason>> {
     let arm = arm_of(model, robot).map_err(|r| vec![r])?;
     let base_from_world = robot.world_from_base.inverse();
     let mut reasons = Vec::new();
@@ -149,7 +484,20 @@ pub fn motion(
     if !reasons.is_empty() {
         return Err(reasons);
     }
+    Ok((arm, waypoints))
+}
 
+/// The targets checked one by one (floor, reach, obstacles) and the taught TCP path through
+/// them pre-solved from the arm's branch — everything of a Cartesian [`check`] but the sweep
+/// and the fallbacks.
+pub fn motion(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    world_targets: &[WorldTcpTarget],
+    start_joints: Option<&[f64]>,
+    playback_rate: f64,
+) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let (arm, waypoints) = targets(model, robot, world_targets)?;
     let q_current = model.current_joints(robot);
     let options = PresolveOptions {
         playback_rate,
@@ -158,10 +506,14 @@ pub fn motion(
     let chain = arm.chain();
     // An episode replay moves to its q0 first (rest to rest), then follows the path from q0.
     let to_start = match start_joints {
-        Some(q0) => Some(move_to_start(chain, &q_current, q0, playback_rate)?),
+        Some(q0) => {
+            check_start_configuration(chain, q0)?;
+            Some(move_to_start(chain, &q_current, q0, playback_rate)?)
+        }
         None => None,
     };
     let q_start = start_joints.map_or_else(|| q_current.clone(), <[f64]>::to_vec);
+    let base_from_world = robot.world_from_base.inverse();
     let path = presolve_arm_path(&arm, &q_start, &waypoints, &options).map_err(|e| {
         vec![arm_presolve_reason(
             &arm,
@@ -170,12 +522,9 @@ pub fn motion(
             world_targets,
         )]
     })?;
-    Ok(ArmMotion {
-        arm,
-        to_start,
-        q_start,
-        path,
-    })
+    Ok(ArmMotion::cartesian(
+        arm, to_start, q_start, path, &waypoints,
+    ))
 }
 
 /// Sweeps the arm along its motion against the scene, the floor and itself.
@@ -184,69 +533,28 @@ fn sweep_motion(
     robot: &PlacedRobot,
     motion: &ArmMotion,
 ) -> Result<(), Vec<RejectionReason>> {
-    let chain = motion.arm.chain();
-    let (q_start, to_start, path) = (&motion.q_start, &motion.to_start, &motion.path);
-    // Sweep the arm along the trajectory against the scene and itself.
-    let description = model.description(&robot.id).ok_or_else(|| {
-        vec![RejectionReason::NotPlaced {
-            robot_id: robot.id.clone(),
-        }]
-    })?;
-    if description.dof() != chain.dof() {
-        return Err(vec![RejectionReason::IkFailed {
-            index: 0,
-            detail: format!(
-                "the arm chain has {} joints but the robot {}: cannot sweep it",
-                chain.dof(),
-                description.dof()
-            ),
-        }]);
-    }
-    let moving = sweep::links_below_first_movable(description);
-    let spec = SweepSpec {
-        self_pairs: sweep::self_collision_pairs(description, q_start, &moving),
-        moving_links: moving,
-    };
+    let collision = ArmCollision::new(model, robot, motion.arm.chain(), &motion.q_start)
+        .map_err(|r| vec![r])?;
     let sweep_at = |sample: usize, q: &[f64]| -> Result<(), Vec<RejectionReason>> {
-        let poses = model
-            .world_link_poses(robot, chain.base_link(), q)
-            .map_err(|e| {
-                vec![RejectionReason::IkFailed {
-                    index: 0,
-                    detail: e.to_string(),
-                }]
-            })?;
-        if let Some(reason) =
-            sweep::check_configuration(model, robot, description, &poses, &spec, sample)
-        {
-            return Err(vec![reason]);
-        }
-        match floor_contact(
-            description,
-            &poses,
-            &spec.moving_links,
-            &model.scene().floor,
-        ) {
-            Some(link) => Err(vec![RejectionReason::Collision {
-                sample,
-                link: description.links[link].name.clone(),
-                with: "floor".into(),
-            }]),
+        match collision.at(sample, q) {
+            Some(reason) => Err(vec![reason]),
             None => Ok(()),
         }
     };
-    if let Some(to_start) = &to_start {
+    if let Some(to_start) = &motion.to_start {
         sweep::for_each_due_sample(&to_start.points, None, SWEEP_JOINT_STEP_RAD, sweep_at)?;
     }
     // Checked every centimetre of TCP path, and wherever the joints moved on by a step (a
     // reorientation in place swings the elbow with little TCP travel).
     sweep::for_each_due_sample(
-        &path.trajectory.points,
-        Some((&path.arc_length, SWEEP_SPACING_M)),
+        &motion.trajectory.points,
+        motion
+            .arc_length
+            .as_deref()
+            .map(|arc| (arc, SWEEP_SPACING_M)),
         SWEEP_JOINT_STEP_RAD,
         sweep_at,
     )?;
-
     Ok(())
 }
 
@@ -329,14 +637,11 @@ pub fn lowest_point_z(
     Some(centre_z - drop)
 }
 
-/// The rest-to-rest move from the arm's current joints to `q0`, refused when `q0` does not
-/// fit the arm or lies outside its limits.
-fn move_to_start(
+/// Refuses a start configuration `q0` that does not fit the arm or lies outside its limits.
+fn check_start_configuration(
     chain: &orcestra_kinematics::Chain,
-    q_current: &[f64],
     q0: &[f64],
-    playback_rate: f64,
-) -> Result<JointTrajectory, Vec<RejectionReason>> {
+) -> Result<(), Vec<RejectionReason>> {
     let names = chain.joint_names();
     if q0.len() != chain.dof() {
         return Err(vec![RejectionReason::IkFailed {
@@ -358,7 +663,25 @@ fn move_to_start(
             }]);
         }
     }
-    joint_trajectory_to_start(names, q_current, q0, chain.limits(), playback_rate).map_err(|e| {
+    Ok(())
+}
+
+/// The straight rest-to-rest move from the arm's current joints to `q0` (checked by
+/// [`check_start_configuration`]).
+fn move_to_start(
+    chain: &orcestra_kinematics::Chain,
+    q_current: &[f64],
+    q0: &[f64],
+    playback_rate: f64,
+) -> Result<JointTrajectory, Vec<RejectionReason>> {
+    joint_trajectory_to_start(
+        chain.joint_names(),
+        q_current,
+        q0,
+        chain.limits(),
+        playback_rate,
+    )
+    .map_err(|e| {
         vec![RejectionReason::IkFailed {
             index: 0,
             detail: format!("the move to the start configuration: {e}"),

@@ -2,15 +2,19 @@
 //! check; each returns either the preview (the exact motion that will run) or every reason
 //! it is not realisable.
 //!
-//! - Manipulators ([`arm`]): reach of every waypoint, no waypoint inside an obstacle, the IK
-//!   pre-solve of the whole spline (continuity, joint limits, time parameterisation), and
-//!   the arm swept along the trajectory against the scene and itself.
+//! - Manipulators ([`arm`]): reach of every waypoint, no waypoint inside an obstacle, then
+//!   the path: a taught TCP path pre-solved from the arm's branch (else from another branch
+//!   at its first waypoint, else the joint-space path through the same waypoints, labelled),
+//!   or a language plan's joint-space path ([`arm_plan`]: IK over all branches and free
+//!   tool orientations, straight joint segments, RRT-Connect); the arm swept along the
+//!   final trajectory against the scene, the floor and itself.
 //! - Mobile base ([`base`]): route points on the floor area and outside obstacles, the
 //!   go-to-goal controller's predicted path, and the base footprint swept along it.
 //! - Humanoid ([`humanoid`]): reach and IK of every hand target, the arm swept against the
 //!   scene, and balance (centre of mass inside the feet's support polygon) at every target.
 
 pub mod arm;
+pub mod arm_plan;
 pub mod base;
 pub mod humanoid;
 mod sweep;
@@ -33,7 +37,12 @@ pub enum Feasibility {
 /// finite (validation checks those first).
 /// `start_joints`: where an arm moves first, rest to rest, before its path (an episode's
 /// `q0`); other embodiments start where they stand.
-pub fn check(model: &SceneModel, plan: &MetricPlan, start_joints: Option<&[f64]>) -> Feasibility {
+pub fn check(
+    model: &SceneModel,
+    plan: &MetricPlan,
+    start_joints: Option<&[f64]>,
+    planning: &arm_plan::PlanningOptions,
+) -> Feasibility {
     if plan.waypoint_count() == 0 {
         return Feasibility::Infeasible(vec![RejectionReason::EmptyPlan]);
     }
@@ -49,6 +58,8 @@ pub fn check(model: &SceneModel, plan: &MetricPlan, start_joints: Option<&[f64]>
             world_tcp_targets,
             start_joints,
             plan.playback_rate,
+            plan.arm_path,
+            planning,
         ),
         PlanMotion::BaseRoute { world_route_points } => {
             base::check(model, robot, world_route_points, plan.playback_rate)

@@ -144,13 +144,37 @@ pub fn check_configuration(
     spec: &SweepSpec,
     sample: usize,
 ) -> Option<RejectionReason> {
+    check_configuration_within(
+        model,
+        robot,
+        description,
+        world_from_links,
+        spec,
+        sample,
+        0.0,
+    )
+}
+
+/// [`check_configuration`] with a clearance: a moving link closer than `clearance` (m) to
+/// the scene counts as a collision (planners keep this distance where they can; own-link
+/// pairs are checked for overlap only).
+pub fn check_configuration_within(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    description: &RobotDescription,
+    world_from_links: &[Isometry3<f64>],
+    spec: &SweepSpec,
+    sample: usize,
+    clearance: f64,
+) -> Option<RejectionReason> {
     let collision = description.collision_model();
     for &link in &spec.moving_links {
         for shape in collision.link_shapes(link) {
             let world_from_shape = world_from_links[link] * shape.link_from_shape;
-            let hit = model.colliders().first_overlap(
+            let hit = model.colliders().first_within(
                 &shape.geometry,
                 &world_from_shape,
+                clearance,
                 |tag| matches!(tag, ColliderTag::Robot { id, .. } if id == &robot.id),
             );
             if let Some(tag) = hit {

@@ -50,6 +50,7 @@ fn plan(robot_id: &str, motion: PlanMotion) -> MetricPlan {
         motion,
         contact_allowed: false,
         playback_rate: 1.0,
+        arm_path: orcestra_plan::ArmPath::Cartesian,
     }
 }
 
@@ -121,6 +122,7 @@ fn arm_plan(judge: &mut Judge) -> MetricPlan {
             position: [p.x, p.y, p.z],
             orientation: None,
             note: String::new(),
+            joints: None,
         });
     }
     plan(
