@@ -68,6 +68,12 @@ pub struct TeachSummary {
     pub peak_joint_speed_rad_s: f64,
     /// Path length, m.
     pub path_length_m: f64,
+    /// How an arm's path is driven (`cartesian` or `joint_space`; absent for other robots).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_path: Option<orcestra_plan::ArmPath>,
+    /// Why the driven path differs from the taught one (the labelled joint-space fallback).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_note: Option<String>,
 }
 
 /// Loads `--scene` or the default scene (embedded: no file needed).
@@ -223,6 +229,9 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             summary.path_length_m,
             summary.peak_joint_speed_rad_s
         );
+        if let Some(note) = &summary.path_note {
+            println!("note: {note}");
+        }
     }
     Ok(Outcome::Ok)
 }
@@ -273,5 +282,10 @@ fn summary(out: &std::path::Path, taught: &TaughtEpisode) -> TeachSummary {
         duration_s,
         peak_joint_speed_rad_s: peak,
         path_length_m,
+        arm_path: match &taught.preview {
+            Preview::Arm { path, .. } => Some(*path),
+            _ => None,
+        },
+        path_note: taught.preview.path_note().map(str::to_owned),
     }
 }

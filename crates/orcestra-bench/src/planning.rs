@@ -2,7 +2,7 @@
 //! long command → validated preview takes, for the UR3 on its table and the KR 600 in its
 //! cell (default scene). Each trial is an ordered pair of targets, each individually
 //! reachable and collision-free (some IK branch and tool orientation within 45° of straight
-//! down stands there with the planner's minimum clearance of 3 mm from everything, and the
+//! down stands there with the planner's minimum clearance of 1 cm from everything, and the
 //! point lies in free space), sampled with a seed. The plan — the robot from where it stands to the first target, then the
 //! second — is proposed and validated through the pipeline as a language plan is (joint
 //! space, target to target); side by side, the same targets as a straight Cartesian TCP

@@ -166,7 +166,7 @@ impl SceneColliders {
         margin: f64,
         skip: impl Fn(&ColliderTag) -> bool,
     ) -> Option<ColliderTag> {
-        if !(margin > 0.0) {
+        if margin.is_nan() || margin <= 0.0 {
             return self.first_overlap(geometry, world_from_shape, skip);
         }
         let shape = query_shape(geometry)?;

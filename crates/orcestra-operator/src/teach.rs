@@ -182,10 +182,13 @@ impl Operator {
             Validation::Valid(v) => {
                 let robot = v.plan().robot_id.clone();
                 let duration_s = v.preview().duration_s();
-                self.say(
-                    Level::Info,
-                    format!("plan valid: preview {duration_s:.2} s — confirm or cancel"),
-                );
+                let message = match v.preview().path_note() {
+                    Some(note) => format!(
+                        "plan valid, as a different path: {note} — preview {duration_s:.2} s — confirm or cancel"
+                    ),
+                    None => format!("plan valid: preview {duration_s:.2} s — confirm or cancel"),
+                };
+                self.say(Level::Info, message);
                 self.stage = PlanStage::Validated(Box::new(v));
                 StepOutcome::Validated { robot, duration_s }
             }

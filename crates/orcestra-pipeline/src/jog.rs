@@ -108,4 +108,45 @@ impl Pipeline {
         self.model_mut().set_joint_positions(robot_id, &q)?;
         Ok(Jog::Moved { joint_positions: q })
     }
+
+    /// A planned move of an arm to the far configuration `q` (where a jog, which nudges,
+    /// would swing through whatever is in the way): a joint-space plan to the tool pose of
+    /// `q`, in `q` itself where that is free (else the pose's nearest other branch),
+    /// planned around obstacles when the straight joint move is blocked. It is validated,
+    /// previewed and confirmed like any plan; nothing moves before.
+    pub fn propose_joint_move(
+        &mut self,
+        robot_id: &str,
+        q: &[f64],
+    ) -> Result<crate::Proposal, PipelineError> {
+        let model = self.scene_model();
+        let robot = model
+            .scene()
+            .robot(robot_id)
+            .ok_or_else(|| PipelineError::NotInScene(robot_id.to_owned()))?;
+        let arm = arm_of(model, robot).map_err(|r| PipelineError::InvalidOption(r.to_string()))?;
+        arm.chain()
+            .check(q)
+            .map_err(|e| PipelineError::InvalidOption(e.to_string()))?;
+        let world_from_tcp = robot.world_from_base * arm.chain().fk(q);
+        let t = world_from_tcp.translation.vector;
+        let r = world_from_tcp.rotation;
+        let plan = orcestra_plan::MetricPlan {
+            schema_version: orcestra_plan::MetricPlan::SCHEMA_VERSION,
+            robot_id: robot_id.to_owned(),
+            source: orcestra_plan::PlanSource::Manual,
+            motion: orcestra_plan::PlanMotion::ArmTcpPath {
+                world_tcp_targets: vec![orcestra_plan::WorldTcpTarget {
+                    position: [t.x, t.y, t.z],
+                    orientation: Some([r.i, r.j, r.k, r.w]),
+                    note: "joint move".into(),
+                    joints: Some(q.to_vec()),
+                }],
+            },
+            contact_allowed: false,
+            playback_rate: self.options().playback_rate,
+            arm_path: orcestra_plan::ArmPath::JointSpace,
+        };
+        Ok(self.propose(plan))
+    }
 }

@@ -124,7 +124,7 @@ impl Proposal {
 pub struct Validated {
     pub(crate) proposal: Proposal,
     pub(crate) report: ValidationReport,
-    pub(crate) preview: Preview,
+    pub(crate) preview: Box<Preview>,
 }
 
 impl Validated {

@@ -336,12 +336,17 @@ impl Pipeline {
                     proposal.id,
                     &proposal.plan.robot_id,
                     Stage::Validated,
-                    format!("valid; preview {:.2} s", preview.duration_s()),
+                    match preview.path_note() {
+                        Some(note) => {
+                            format!("valid; preview {:.2} s; {note}", preview.duration_s())
+                        }
+                        None => format!("valid; preview {:.2} s", preview.duration_s()),
+                    },
                 );
                 Validation::Valid(Validated {
                     proposal,
                     report,
-                    preview,
+                    preview: Box::new(preview),
                 })
             }
             _ => {

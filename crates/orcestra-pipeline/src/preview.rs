@@ -73,6 +73,15 @@ impl Preview {
         }
     }
 
+    /// Why the driven path differs from the one asked for (an arm's labelled joint-space
+    /// fallback), for the operator to read before confirming.
+    pub fn path_note(&self) -> Option<&str> {
+        match self {
+            Preview::Arm { path_note, .. } => path_note.as_deref(),
+            _ => None,
+        }
+    }
+
     /// Duration of the motion, s.
     pub fn duration_s(&self) -> f64 {
         match self {

@@ -138,7 +138,7 @@ pub fn ik_candidates(
     if let Ok(q) = arm.solve_with(SolverKind::Numeric, &target, seed, options) {
         push(q);
     }
-    let mut rng = crate::ik::SplitMix64::new(options.seed_rng ^ 0x7a46_e75);
+    let mut rng = crate::ik::SplitMix64::new(options.seed_rng ^ 0x07a4_6e75);
     let mut random_seed = vec![0.0; chain.dof()];
     for _ in 0..restarts {
         crate::ik::random_configuration(chain, &mut rng, &mut random_seed);

@@ -25,11 +25,11 @@ use crate::scene_model::SceneModel;
 /// grazes an object in the plan may push it on the twin. Configurations within
 /// [`orcestra_kinematics::planning::ENDPOINT_ZONE_RAD`] of a segment's ends (a target at an
 /// object, a start beside one) need only be collision-free.
-pub const PLANNING_CLEARANCE_M: f64 = 0.01;
+pub const PLANNING_CLEARANCE_M: f64 = 0.02;
 
 /// Distance the joint-space planner keeps from the scene everywhere, its targets included,
 /// m: less than this, and the twin's tracking may turn a graze into a push.
-pub const PLANNING_MIN_CLEARANCE_M: f64 = 0.003;
+pub const PLANNING_MIN_CLEARANCE_M: f64 = 0.01;
 
 /// Settings of joint-space planning (part of the pipeline's options).
 #[derive(Debug, Clone, PartialEq)]
