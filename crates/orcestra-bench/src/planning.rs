@@ -2,7 +2,7 @@
 //! long command → validated preview takes, for the UR3 on its table and the KR 600 in its
 //! cell (default scene). Each trial is an ordered pair of targets, each individually
 //! reachable and collision-free (some IK branch and tool orientation within 45° of straight
-//! down stands there with the planner's minimum clearance of 1 cm from everything, and the
+//! down stands there with the planner's minimum clearance of 3 mm from everything, and the
 //! point lies in free space), sampled with a seed. The plan — the robot from where it stands to the first target, then the
 //! second — is proposed and validated through the pipeline as a language plan is (joint
 //! space, target to target); side by side, the same targets as a straight Cartesian TCP
@@ -22,7 +22,7 @@ use orcestra_pipeline::feasible::arm_plan::{
     ArmCollision, PLANNING_MIN_CLEARANCE_M, PlanningOptions, tool_freedom,
 };
 use orcestra_pipeline::{Pipeline, PipelineOptions, Validation};
-use orcestra_plan::{ArmPath, MetricPlan, PlanMotion, PlanSource, Scene, WorldTcpTarget};
+use orcestra_plan::{ArmPath, MetricPlan, PlanSource, Scene};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -178,26 +178,11 @@ fn bench_robot(scene: &Scene, region: &Region, args: &Args) -> Result<Report> {
 /// A plan of the robot through two world targets, as the language path builds it.
 fn plan(robot_id: &str, pair: &[[f64; 3]], arm_path: ArmPath) -> MetricPlan {
     MetricPlan {
-        schema_version: MetricPlan::SCHEMA_VERSION,
-        robot_id: robot_id.to_owned(),
         source: PlanSource::Language {
             command: "move the gripper to A, then to B".into(),
             interpreter: "bench".into(),
         },
-        motion: PlanMotion::ArmTcpPath {
-            world_tcp_targets: pair
-                .iter()
-                .map(|&position| WorldTcpTarget {
-                    position,
-                    orientation: None,
-                    note: String::new(),
-                    joints: None,
-                })
-                .collect(),
-        },
-        contact_allowed: false,
-        playback_rate: 0.5,
-        arm_path,
+        ..MetricPlan::arm_through(robot_id, pair, arm_path)
     }
 }
 

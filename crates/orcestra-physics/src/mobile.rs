@@ -214,6 +214,7 @@ mod tests {
                 articulation: crate::robot_body::Articulation::FreeRootImpulse,
                 gains: &gains,
                 friction: 1.0,
+                exact_contacts: false,
             },
         );
         let wheels = Wheels::new(&desc, &body);

@@ -35,10 +35,10 @@
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use orcestra_robot_model::{CollisionGeometry, JointKind, JointLimits, LinkId, RobotDescription};
 use rapier3d_f64::prelude::{
-    CoefficientCombineRule, ColliderBuilder, ColliderHandle, GenericJoint, GenericJointBuilder,
-    Group, ImpulseJointHandle, InteractionGroups, InteractionTestMode, JointAxesMask, JointAxis,
-    MassProperties, MotorModel, MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder,
-    RigidBodyHandle,
+    ActiveHooks, CoefficientCombineRule, ColliderBuilder, ColliderHandle, GenericJoint,
+    GenericJointBuilder, Group, ImpulseJointHandle, InteractionGroups, InteractionTestMode,
+    JointAxesMask, JointAxis, MassProperties, MotorModel, MultibodyJointHandle, PhysicsWorld,
+    RigidBodyBuilder, RigidBodyHandle,
 };
 
 use crate::convert::{iso_to_pose, mat_to_rapier, vec_to_rapier};
@@ -153,6 +153,15 @@ pub struct BuildSpec<'a> {
     pub gains: &'a [DriveGains],
     /// Friction of the robot's colliders.
     pub friction: f64,
+    /// Whether the robot's contacts are computed anew every step. Rapier 0.36 keeps a
+    /// contact pair's points from its last full update while the pair's relative pose
+    /// drifted less than 5 cm: a link sweeping past an object then acts on stale contacts
+    /// and pushes objects it never reaches (validation, which knows the exact geometry, saw
+    /// 1–2 cm of clearance where the UR3 pushed the milk). With this set, the colliders carry
+    /// a (no-op) contact hook, and rapier never recycles a pair with hooks. Arms and the
+    /// humanoid set it; the skid-steer does not — its wheel contacts and go-to-goal tuning
+    /// were made with recycling, and with exact wheel contacts short hops time out.
+    pub exact_contacts: bool,
 }
 
 /// Builds the robot's bodies, colliders and joints into `world`.
@@ -214,6 +223,12 @@ pub fn build(world: &mut PhysicsWorld, desc: &RobotDescription, spec: &BuildSpec
                     robot: spec.robot_index,
                     part: p as u16,
                     link: link_id as u16,
+                };
+                let builder = if spec.exact_contacts {
+                    // Pairs with hooks are never recycled; the hooks themselves are no-ops.
+                    builder.active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                } else {
+                    builder
                 };
                 let collider = builder
                     .density(0.0)

@@ -23,12 +23,6 @@ mod agreement_support;
 /// one goes away (remove it here) or a new one appears. Each is listed in the closing note.
 const KNOWN_DISAGREEMENTS: &[(&str, usize, &str)] = &[
     (
-        "ur3",
-        292,
-        "valid, but the twin's wrist pushes the bottle of milk 13 mm and ends 10 mm off: the \
-         preview's links stay more than 3 mm from the bottle at every trajectory point",
-    ),
-    (
         "scout",
         400,
         "valid, but the twin's go-to-goal controller times out on a short hop (0.3 m) and turn",

@@ -9,8 +9,7 @@ use std::time::Instant;
 use nalgebra::Point3;
 use orcestra_pipeline::{Execution, Pipeline, PipelineOptions, Preview, Validation};
 use orcestra_plan::{
-    ArmPath, LabelledObject, MetricPlan, ObjectShape, PlanMotion, PlanSource, RejectionReason,
-    Scene, WorldTcpTarget,
+    ArmPath, LabelledObject, MetricPlan, ObjectShape, PlanMotion, RejectionReason, Scene,
 };
 use orcestra_test_support::default_scene;
 
@@ -35,25 +34,7 @@ fn validate(pipeline: &mut Pipeline, command: &str) -> Validation {
 }
 
 fn plan(robot: &str, targets: &[[f64; 3]], arm_path: ArmPath) -> MetricPlan {
-    MetricPlan {
-        schema_version: MetricPlan::SCHEMA_VERSION,
-        robot_id: robot.into(),
-        source: PlanSource::Manual,
-        motion: PlanMotion::ArmTcpPath {
-            world_tcp_targets: targets
-                .iter()
-                .map(|&position| WorldTcpTarget {
-                    position,
-                    orientation: None,
-                    note: String::new(),
-                    joints: None,
-                })
-                .collect(),
-        },
-        contact_allowed: false,
-        playback_rate: 0.5,
-        arm_path,
-    }
+    MetricPlan::arm_through(robot, targets, arm_path)
 }
 
 fn reasons(v: &Validation) -> Vec<RejectionReason> {

@@ -66,6 +66,25 @@ impl MetricPlan {
     /// validating a VLM's runaway list stays quick.
     pub const MAX_WAYPOINTS: usize = 1000;
 
+    /// A manual arm plan of `robot_id` through position-only world targets (tool
+    /// orientation held along a Cartesian path, free in joint space), at the default rate.
+    pub fn arm_through(robot_id: &str, world_positions: &[[f64; 3]], arm_path: ArmPath) -> Self {
+        MetricPlan {
+            schema_version: Self::SCHEMA_VERSION,
+            robot_id: robot_id.to_owned(),
+            source: PlanSource::Manual,
+            motion: PlanMotion::ArmTcpPath {
+                world_tcp_targets: world_positions
+                    .iter()
+                    .map(|&p| WorldTcpTarget::at(p))
+                    .collect(),
+            },
+            contact_allowed: false,
+            playback_rate: default_rate(),
+            arm_path,
+        }
+    }
+
     /// The plan kind of the motion.
     pub fn kind(&self) -> PlanKind {
         match self.motion {
@@ -152,6 +171,18 @@ pub struct WorldTcpTarget {
 }
 
 /// Where a plan came from.
+impl WorldTcpTarget {
+    /// A position-only target with no note and no recorded configuration.
+    pub fn at(position: [f64; 3]) -> Self {
+        WorldTcpTarget {
+            position,
+            orientation: None,
+            note: String::new(),
+            joints: None,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PlanSource {

@@ -22,6 +22,28 @@ pub(crate) struct Branches {
     pub valid: [bool; 8],
 }
 
+impl Branches {
+    /// Each valid branch with every joint shifted by whole turns to the value nearest `seed`
+    /// within `limits`; branches with a joint that no shift brings within them are left out.
+    pub(crate) fn near<'a>(
+        &'a self,
+        seed: &'a [f64; 6],
+        limits: &'a [orcestra_robot_model::JointLimits],
+    ) -> impl Iterator<Item = [f64; 6]> + 'a {
+        self.theta
+            .iter()
+            .zip(self.valid)
+            .filter(|(_, v)| *v)
+            .filter_map(move |(theta, _)| {
+                let mut q = [0.0; 6];
+                for i in 0..6 {
+                    q[i] = nearest_turn(theta[i], seed[i], &limits[i])?;
+                }
+                Some(q)
+            })
+    }
+}
+
 /// Clamps to `[-1, 1]` (for `acos`/`asin` of values rounded just past the boundary).
 pub(crate) fn clamp_unit(x: f64) -> f64 {
     x.clamp(-1.0, 1.0)
@@ -206,19 +228,7 @@ impl ClosedForm {
         let limits = chain.limits();
         let mut candidates = [(f64::INFINITY, [0.0; 6]); 8];
         let mut count = 0;
-        'branch: for (theta, _) in branches
-            .theta
-            .iter()
-            .zip(branches.valid)
-            .filter(|(_, v)| *v)
-        {
-            let mut q = [0.0; 6];
-            for i in 0..6 {
-                match nearest_turn(theta[i], seed[i], &limits[i]) {
-                    Some(v) => q[i] = v,
-                    None => continue 'branch,
-                }
-            }
+        for q in branches.near(&hint, limits) {
             let d: f64 = q.iter().zip(seed).map(|(a, b)| (a - b) * (a - b)).sum();
             candidates[count] = (d, q);
             count += 1;
@@ -266,19 +276,7 @@ impl ClosedForm {
         };
         let limits = chain.limits();
         let mut out: Vec<Vec<f64>> = Vec::with_capacity(8);
-        'branch: for (theta, _) in branches
-            .theta
-            .iter()
-            .zip(branches.valid)
-            .filter(|(_, v)| *v)
-        {
-            let mut q = [0.0; 6];
-            for i in 0..6 {
-                match nearest_turn(theta[i], hint[i], &limits[i]) {
-                    Some(v) => q[i] = v,
-                    None => continue 'branch,
-                }
-            }
+        for mut q in branches.near(&hint, limits) {
             let (pe, re) = polish(chain, target, &mut q, POLISH_ABOVE);
             if pe > ALL_SOLUTIONS_TOLERANCE || re > ALL_SOLUTIONS_TOLERANCE {
                 continue;

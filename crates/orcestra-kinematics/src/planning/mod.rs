@@ -201,18 +201,23 @@ pub fn plan_joint_path(
     if collides(q_start, 0.0) {
         return Err(JointPlanError::StartBlocked);
     }
-    let started = Instant::now();
-    let weights: Vec<f64> = chain
-        .limits()
-        .iter()
-        .map(|l| {
-            if l.velocity.is_finite() && l.velocity > 0.0 {
-                1.0 / l.velocity
-            } else {
-                1.0
-            }
-        })
-        .collect();
+    let query = TargetQuery {
+        arm,
+        freedom,
+        options,
+        weights: chain
+            .limits()
+            .iter()
+            .map(|l| {
+                if l.velocity.is_finite() && l.velocity > 0.0 {
+                    1.0 / l.velocity
+                } else {
+                    1.0
+                }
+            })
+            .collect(),
+        started: Instant::now(),
+    };
     let mut plan = JointPlan {
         segments: Vec::with_capacity(targets.len()),
         target_joints: Vec::with_capacity(targets.len()),
@@ -225,87 +230,99 @@ pub fn plan_joint_path(
                 "target {index} is not finite"
             )));
         }
-        let tiers = orientation_tiers(arm, target, &q_prev, freedom, options);
-        let recorded = recorded_candidate(arm, target);
-        let budget_left = || options.rrt.budget.saturating_sub(started.elapsed());
-        let search = |candidates: &[Candidate],
-                      clearance: f64,
-                      sampling: bool,
-                      collides: &mut dyn FnMut(&[f64], f64) -> bool| {
-            search_target(
-                index,
-                &q_prev,
-                candidates,
-                chain.limits(),
-                options,
-                budget_left(),
-                clearance,
-                sampling,
-                collides,
-            )
-        };
-        // First the straight-down tier (and the recorded configuration), straight segments
-        // only: the usual case, at the cost of one tier's IK.
-        let mut first: Vec<Candidate> = recorded.into_iter().collect();
-        first.extend(tier_candidates(
-            arm,
-            &target.position,
-            &tiers[0],
-            &q_prev,
-            options,
-            &weights,
-        ));
-        let straight = if first.is_empty() {
-            None
-        } else {
-            search(&first, options.clearance_m, false, collides).ok()
-        };
-        let found = match straight {
-            Some(found) => found,
-            None => {
-                // Then the tilted tiers' straight segments, and sampling to the best of all.
-                let mut all: Vec<Candidate> = Vec::new();
-                for tier in &tiers[1..] {
-                    all.extend(tier_candidates(
-                        arm,
-                        &target.position,
-                        tier,
-                        &q_prev,
-                        options,
-                        &weights,
-                    ));
-                }
-                all.extend(first);
-                if all.is_empty() {
-                    let reach = reach_check(arm, &target.position);
-                    return Err(if reach.reachable {
-                        JointPlanError::NoSolution { index }
-                    } else {
-                        JointPlanError::Unreachable {
-                            index,
-                            distance: reach.distance_outside,
-                        }
-                    });
-                }
-                match search(&all, options.clearance_m, true, collides) {
-                    Ok(found) => found,
-                    Err(JointPlanError::NoPath { .. })
-                        if budget_left() > Duration::ZERO
-                            && options.min_clearance_m < options.clearance_m =>
-                    {
-                        search(&all, options.min_clearance_m, true, collides)?
-                    }
-                    Err(e) => return Err(e),
-                }
-            }
-        };
-        let (segment, q, o) = found;
+        let (segment, q, o) = query.plan_target(index, target, &q_prev, collides)?;
         plan.segments.push(segment);
         plan.target_joints.push(q.clone());
         plan.target_orientations.push(o);
         q_prev = q;
     }
     Ok(plan)
+}
+
+/// What every target of one plan shares: the arm, the tool's freedom, the settings, the
+/// joints' travel-time weights and the budget's start.
+struct TargetQuery<'a> {
+    arm: &'a ArmKinematics,
+    freedom: &'a ToolFreedom,
+    options: &'a JointPlanOptions,
+    weights: Vec<f64>,
+    started: Instant,
+}
+
+/// A segment to a target, the configuration reached there and the tool orientation.
+type Found = (PlannedSegment, Vec<f64>, UnitQuaternion<f64>);
+
+impl TargetQuery<'_> {
+    /// What is left of the plan's budget.
+    fn budget_left(&self) -> Duration {
+        self.options
+            .rrt
+            .budget
+            .saturating_sub(self.started.elapsed())
+    }
+
+    /// The route from `q_prev` to target `index`: first straight segments to the
+    /// straight-down tier (and the recorded configuration) — the usual case, at the cost of
+    /// one tier's IK — then the tilted tiers' straight segments and sampling to the best of
+    /// all, with the clearance and, failing that, the minimum clearance.
+    fn plan_target(
+        &self,
+        index: usize,
+        target: &JointTarget,
+        q_prev: &[f64],
+        collides: &mut dyn FnMut(&[f64], f64) -> bool,
+    ) -> Result<Found, JointPlanError> {
+        let (arm, options) = (self.arm, self.options);
+        let tiers = orientation_tiers(arm, target, q_prev, self.freedom, options);
+        let candidates = |tier: &[UnitQuaternion<f64>]| {
+            tier_candidates(arm, &target.position, tier, q_prev, options, &self.weights)
+        };
+        let search = |candidates: &[Candidate],
+                      clearance: f64,
+                      sampling: bool,
+                      collides: &mut dyn FnMut(&[f64], f64) -> bool| {
+            search_target(
+                index,
+                q_prev,
+                candidates,
+                arm.chain().limits(),
+                options,
+                self.budget_left(),
+                clearance,
+                sampling,
+                collides,
+            )
+        };
+        let mut first: Vec<Candidate> = recorded_candidate(arm, target).into_iter().collect();
+        first.extend(candidates(&tiers[0]));
+        if !first.is_empty()
+            && let Ok(found) = search(&first, options.clearance_m, false, collides)
+        {
+            return Ok(found);
+        }
+        let mut all: Vec<Candidate> = tiers[1..].iter().flat_map(|t| candidates(t)).collect();
+        all.extend(first);
+        if all.is_empty() {
+            let reach = reach_check(arm, &target.position);
+            return Err(if reach.reachable {
+                JointPlanError::NoSolution { index }
+            } else {
+                JointPlanError::Unreachable {
+                    index,
+                    distance: reach.distance_outside,
+                }
+            });
+        }
+        match search(&all, options.clearance_m, true, collides) {
+            Err(JointPlanError::NoPath { .. })
+                if self.budget_left() > Duration::ZERO
+                    && options.min_clearance_m < options.clearance_m =>
+            {
+                search(&all, options.min_clearance_m, true, collides)
+            }
+            other => other,
+        }
+    }
 }
 
 /// Cost of moving from `a` to `b`: the synchronised move's time at full speed plus a
@@ -400,7 +417,7 @@ fn search_target(
     clearance: f64,
     sampling: bool,
     collides: &mut dyn FnMut(&[f64], f64) -> bool,
-) -> Result<(PlannedSegment, Vec<f64>, UnitQuaternion<f64>), JointPlanError> {
+) -> Result<Found, JointPlanError> {
     let min = options.min_clearance_m.min(clearance);
     let mut usable: Vec<&Candidate> = Vec::new();
     for target_clearance in [clearance, min] {
@@ -437,6 +454,26 @@ fn search_target(
             joints: candidates[0].1.clone(),
         });
     }
+    sample_route(
+        index, q_prev, &usable, limits, options, budget, clearance, sampling, collides,
+    )
+}
+
+/// RRT-Connect from `q_prev` to the `usable` candidates (see [`search_target`]); without
+/// `sampling`, the refusal at once.
+#[allow(clippy::too_many_arguments)]
+fn sample_route(
+    index: usize,
+    q_prev: &[f64],
+    usable: &[&Candidate],
+    limits: &[orcestra_robot_model::JointLimits],
+    options: &JointPlanOptions,
+    budget: Duration,
+    clearance: f64,
+    sampling: bool,
+    collides: &mut dyn FnMut(&[f64], f64) -> bool,
+) -> Result<Found, JointPlanError> {
+    let min = options.min_clearance_m.min(clearance);
     let goals: Vec<Vec<f64>> = usable.iter().map(|c| c.1.clone()).collect();
     let timeout = |samples| RrtError::Timeout {
         budget_ms: options.rrt.budget.as_millis() as u64,

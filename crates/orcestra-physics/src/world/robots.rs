@@ -105,6 +105,10 @@ impl TwinWorld {
                 articulation,
                 gains: &gains,
                 friction: self.options.robot_friction,
+                // Arms and the humanoid pass close to objects: their contacts must be exact.
+                // The skid-steer's wheels roll on the floor, where recycled contacts are
+                // what its go-to-goal tuning was made with.
+                exact_contacts: embodiment != Embodiment::MobileBase,
             },
         );
         for w in &body.warnings {

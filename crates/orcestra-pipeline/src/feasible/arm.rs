@@ -4,20 +4,18 @@
 use nalgebra::{Point3, UnitQuaternion};
 use orcestra_kinematics::ik::ArmKinematics;
 use orcestra_kinematics::presolve::{
-    PresolveError, PresolveOptions, PresolvedPath, TcpWaypoint, joint_trajectory_to_start,
-    presolve_arm_path,
+    PresolveOptions, PresolvedPath, TcpWaypoint, joint_trajectory_to_start, presolve_arm_path,
 };
 use orcestra_kinematics::reach::reach_check;
-use orcestra_plan::{
-    ArmPath, Floor, JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget,
-};
-use orcestra_robot_model::{Geometry, LinkId, RobotDescription};
+use orcestra_plan::{ArmPath, JointTrajectory, PlacedRobot, RejectionReason, WorldTcpTarget};
 
 use super::arm_plan::{
     ArmCollision, JointSpaceMotion, PLANNER_COARSE_STEP_RAD, PlanningOptions, joint_space_motion,
     joint_targets, move_to_configuration, tool_freedom, xyzw,
 };
+use super::arm_reasons::arm_presolve_reason;
 use super::sweep;
+pub use super::sweep::{floor_contact, lowest_point_z};
 use crate::preview::Preview;
 use crate::scene_model::SceneModel;
 
@@ -135,6 +133,16 @@ fn waypoint_configurations(
     (joints, orientations)
 }
 
+/// One arm plan under check: the scene, the robot, its targets, where it starts and how.
+struct ArmQuery<'a> {
+    model: &'a SceneModel,
+    robot: &'a PlacedRobot,
+    world_targets: &'a [WorldTcpTarget],
+    start_joints: Option<&'a [f64]>,
+    playback_rate: f64,
+    planning: &'a PlanningOptions,
+}
+
 /// Checks an arm plan; the preview on success.
 pub fn check(
     model: &SceneModel,
@@ -145,23 +153,17 @@ pub fn check(
     arm_path: ArmPath,
     planning: &PlanningOptions,
 ) -> Result<Preview, Vec<RejectionReason>> {
+    let query = ArmQuery {
+        model,
+        robot,
+        world_targets,
+        start_joints,
+        playback_rate,
+        planning,
+    };
     let motion = match arm_path {
-        ArmPath::JointSpace => joint_space_swept(
-            model,
-            robot,
-            world_targets,
-            start_joints,
-            playback_rate,
-            planning,
-        )?,
-        ArmPath::Cartesian => cartesian_or_fallback(
-            model,
-            robot,
-            world_targets,
-            start_joints,
-            playback_rate,
-            planning,
-        )?,
+        ArmPath::JointSpace => joint_space_swept(&query)?,
+        ArmPath::Cartesian => cartesian_or_fallback(&query)?,
     };
     let chain = motion.arm.chain().clone();
     let (path, path_note) = (motion.path, motion.path_note.clone());
@@ -200,14 +202,15 @@ pub fn check(
 /// from the first waypoint reached in joint space on another branch; else the joint-space
 /// path through the same waypoints, labelled. Every candidate is swept; the reasons of the
 /// spline and of the joint-space path when none holds.
-fn cartesian_or_fallback(
-    model: &SceneModel,
-    robot: &PlacedRobot,
-    world_targets: &[WorldTcpTarget],
-    start_joints: Option<&[f64]>,
-    playback_rate: f64,
-    planning: &PlanningOptions,
-) -> Result<ArmMotion, Vec<RejectionReason>> {
+fn cartesian_or_fallback(query: &ArmQuery<'_>) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let ArmQuery {
+        model,
+        robot,
+        world_targets,
+        start_joints,
+        playback_rate,
+        planning,
+    } = *query;
     let cartesian_reasons = match motion(model, robot, world_targets, start_joints, playback_rate)
         .and_then(|m| sweep_motion(model, robot, &m).map(|()| m))
     {
@@ -225,27 +228,13 @@ fn cartesian_or_fallback(
     {
         return Err(cartesian_reasons);
     }
-    if let Ok(m) = other_start_branch(
-        model,
-        robot,
-        world_targets,
-        start_joints,
-        playback_rate,
-        planning,
-    ) {
+    if let Ok(m) = other_start_branch(query) {
         return Ok(m);
     }
     let first = cartesian_reasons
         .first()
         .map_or_else(String::new, ToString::to_string);
-    match joint_space_swept(
-        model,
-        robot,
-        world_targets,
-        start_joints,
-        playback_rate,
-        planning,
-    ) {
+    match joint_space_swept(query) {
         Ok(mut m) => {
             m.path_note = Some(format!(
                 "the taught TCP path is not feasible ({first}); this is the joint-space path through the same waypoints"
@@ -263,19 +252,20 @@ fn cartesian_or_fallback(
 /// The taught spline from its first waypoint, reached in joint space on the IK branch (of
 /// the first waypoint's taught or held orientation) with the shortest joint travel that
 /// makes the whole path feasible.
-fn other_start_branch(
-    model: &SceneModel,
-    robot: &PlacedRobot,
-    world_targets: &[WorldTcpTarget],
-    start_joints: Option<&[f64]>,
-    playback_rate: f64,
-    planning: &PlanningOptions,
-) -> Result<ArmMotion, Vec<RejectionReason>> {
+fn other_start_branch(query: &ArmQuery<'_>) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let ArmQuery {
+        model,
+        robot,
+        world_targets,
+        playback_rate,
+        planning,
+        ..
+    } = *query;
     let (arm, waypoints) = targets(model, robot, world_targets)?;
     if waypoints.len() < 2 {
         return Err(Vec::new()); // the joint-space path is the whole plan then
     }
-    let (to_start, q_start) = start(model, robot, &arm, start_joints, playback_rate, planning)?;
+    let (to_start, q_start) = start(query, &arm)?;
     let chain = arm.chain();
     let first = &waypoints[0];
     let orientation = first
@@ -340,25 +330,9 @@ fn other_start_branch(
 
 /// The joint-space path through the plan's targets, swept: planned with the coarse check
 /// step first, and again at the sweep's step when the sweep refuses the coarse plan.
-fn joint_space_swept(
-    model: &SceneModel,
-    robot: &PlacedRobot,
-    world_targets: &[WorldTcpTarget],
-    start_joints: Option<&[f64]>,
-    playback_rate: f64,
-    planning: &PlanningOptions,
-) -> Result<ArmMotion, Vec<RejectionReason>> {
-    let plan = |step| {
-        joint_space(
-            model,
-            robot,
-            world_targets,
-            start_joints,
-            playback_rate,
-            planning,
-            step,
-        )
-    };
+fn joint_space_swept(query: &ArmQuery<'_>) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let ArmQuery { model, robot, .. } = *query;
+    let plan = |step| joint_space(query, step);
     let coarse = plan(PLANNER_COARSE_STEP_RAD)?;
     match sweep_motion(model, robot, &coarse) {
         Ok(()) => Ok(coarse),
@@ -373,16 +347,19 @@ fn joint_space_swept(
 /// The plan's targets as a joint-space path (language plans, and the fallback of taught
 /// paths), its segments checked every `check_step_rad`.
 fn joint_space(
-    model: &SceneModel,
-    robot: &PlacedRobot,
-    world_targets: &[WorldTcpTarget],
-    start_joints: Option<&[f64]>,
-    playback_rate: f64,
-    planning: &PlanningOptions,
+    query: &ArmQuery<'_>,
     check_step_rad: f64,
 ) -> Result<ArmMotion, Vec<RejectionReason>> {
+    let ArmQuery {
+        model,
+        robot,
+        world_targets,
+        playback_rate,
+        planning,
+        ..
+    } = *query;
     let (arm, waypoints) = targets(model, robot, world_targets)?;
-    let (to_start, q_start) = start(model, robot, &arm, start_joints, playback_rate, planning)?;
+    let (to_start, q_start) = start(query, &arm)?;
     let collision = ArmCollision::new(model, robot, arm.chain(), &q_start).map_err(|r| vec![r])?;
     let recorded: Vec<Option<Vec<f64>>> = world_targets.iter().map(|t| t.joints.clone()).collect();
     let targets = joint_targets(&waypoints, &recorded);
@@ -413,13 +390,17 @@ fn joint_space(
 
 /// The move to an episode's `q0` (planned around obstacles) and where the path starts.
 fn start(
-    model: &SceneModel,
-    robot: &PlacedRobot,
+    query: &ArmQuery<'_>,
     arm: &ArmKinematics,
-    start_joints: Option<&[f64]>,
-    playback_rate: f64,
-    planning: &PlanningOptions,
 ) -> Result<(Option<JointTrajectory>, Vec<f64>), Vec<RejectionReason>> {
+    let ArmQuery {
+        model,
+        robot,
+        start_joints,
+        playback_rate,
+        planning,
+        ..
+    } = *query;
     let q_current = model.current_joints(robot);
     let Some(q0) = start_joints else {
         return Ok((None, q_current));
@@ -558,85 +539,6 @@ fn sweep_motion(
     Ok(())
 }
 
-/// A pre-solve failure as a reason. An unreachable waypoint says how far outside the
-/// workspace its position is (position-only IK, in mm on screen); a waypoint whose position
-/// is reachable but not with the orientation the path holds is an IK failure saying so — never
-/// "outside by 0 mm".
-fn arm_presolve_reason(
-    arm: &ArmKinematics,
-    e: &PresolveError,
-    base_from_world: &nalgebra::Isometry3<f64>,
-    world_targets: &[WorldTcpTarget],
-) -> RejectionReason {
-    let chain = arm.chain();
-    if let PresolveError::Unreachable { waypoint, .. }
-    | PresolveError::WaypointUnsolvable { waypoint, .. } = e
-        && let Some(target) = world_targets.get(*waypoint)
-    {
-        let base = base_from_world * Point3::from(target.position);
-        let reach = reach_check(arm, &base);
-        if !reach.reachable {
-            return RejectionReason::Unreachable {
-                index: *waypoint,
-                distance: reach.distance_outside,
-            };
-        }
-        return RejectionReason::IkFailed {
-            index: *waypoint,
-            detail: format!(
-                "its position is within reach, but not with the tool orientation the path holds ({e})"
-            ),
-        };
-    }
-    presolve_reason(e, chain.joint_names(), chain.limits())
-}
-
-/// The first of `links` whose collision shapes come within [`FLOOR_CLEARANCE_M`] of the
-/// floor (or below it) over the floor's area, at world link poses `world_from_links`. The
-/// floor is the twin's slab: a link past its edge falls free, and meets nothing.
-pub fn floor_contact(
-    description: &RobotDescription,
-    world_from_links: &[nalgebra::Isometry3<f64>],
-    links: &[LinkId],
-    floor: &Floor,
-) -> Option<LinkId> {
-    links.iter().copied().find(|&link| {
-        description.links[link].collisions.iter().any(|shape| {
-            let world_from_shape = world_from_links[link] * shape.link_from_shape;
-            let centre = world_from_shape.translation.vector;
-            lowest_point_z(&shape.geometry, &world_from_shape)
-                .is_some_and(|z| z < floor.height + FLOOR_CLEARANCE_M)
-                && floor.contains_xy(centre.x, centre.y)
-        })
-    })
-}
-
-/// Exact lowest world z of a primitive shape (its support point along −z); `None` for
-/// meshes, which the collision model's hulls answer.
-pub fn lowest_point_z(
-    geometry: &Geometry,
-    world_from_shape: &nalgebra::Isometry3<f64>,
-) -> Option<f64> {
-    let axes = world_from_shape.rotation.to_rotation_matrix();
-    let m = axes.matrix();
-    // z components of the shape's own x, y, z axes in the world.
-    let (ax, ay, az) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
-    let centre_z = world_from_shape.translation.z;
-    let drop = match geometry {
-        Geometry::Box { half_extents } => {
-            ax.abs() * half_extents.x + ay.abs() * half_extents.y + az.abs() * half_extents.z
-        }
-        Geometry::Sphere { radius } => *radius,
-        // Axis along the shape's z: the rim's lowest point and the axis's end.
-        Geometry::Cylinder { radius, length } => {
-            az.abs() * length / 2.0 + radius * (1.0 - az * az).max(0.0).sqrt()
-        }
-        Geometry::Capsule { radius, length } => az.abs() * length / 2.0 + radius,
-        Geometry::Mesh { .. } => return None,
-    };
-    Some(centre_z - drop)
-}
-
 /// Refuses a start configuration `q0` that does not fit the arm or lies outside its limits.
 fn check_start_configuration(
     chain: &orcestra_kinematics::Chain,
@@ -695,61 +597,4 @@ fn peak_speed(t: &JointTrajectory) -> f64 {
         .iter()
         .flat_map(|p| p.velocities.iter().map(|v| v.abs()))
         .fold(0.0, f64::max)
-}
-
-/// Maps a pre-solve failure to the validation report's reasons.
-pub fn presolve_reason(
-    e: &PresolveError,
-    joint_names: &[String],
-    limits: &[orcestra_robot_model::JointLimits],
-) -> RejectionReason {
-    let name = |j: usize| {
-        joint_names
-            .get(j)
-            .cloned()
-            .unwrap_or_else(|| format!("joint {j}"))
-    };
-    match e {
-        PresolveError::Unreachable { waypoint, distance } => RejectionReason::Unreachable {
-            index: *waypoint,
-            distance: *distance,
-        },
-        PresolveError::WaypointUnsolvable { waypoint, source } => RejectionReason::IkFailed {
-            index: *waypoint,
-            detail: source.to_string(),
-        },
-        PresolveError::IkFailed {
-            waypoint_index,
-            sample,
-            source,
-        } => RejectionReason::IkFailed {
-            index: *waypoint_index,
-            detail: format!("at path sample {sample}: {source}"),
-        },
-        PresolveError::Discontinuity {
-            sample,
-            joint,
-            jump,
-            ..
-        } => RejectionReason::Discontinuity {
-            sample: *sample,
-            joint: name(*joint),
-            jump: *jump,
-        },
-        PresolveError::JointLimit { joint, value, .. } => {
-            let l = limits.get(*joint);
-            RejectionReason::JointLimit {
-                joint: name(*joint),
-                value: *value,
-                lower: l.map_or(0.0, |l| l.lower),
-                upper: l.map_or(0.0, |l| l.upper),
-            }
-        }
-        PresolveError::NonFinite { waypoint } => RejectionReason::NonFinite { index: *waypoint },
-        PresolveError::EmptyPath => RejectionReason::EmptyPlan,
-        other => RejectionReason::IkFailed {
-            index: 0,
-            detail: other.to_string(),
-        },
-    }
 }

@@ -21,15 +21,15 @@ use super::sweep::{self, SweepSpec};
 use crate::scene_model::SceneModel;
 
 /// Distance the joint-space planner keeps between the arm and the scene where it can, m:
-/// the twin's drives track to a fraction of a millimetre but not to zero, so a path that
-/// grazes an object in the plan may push it on the twin. Configurations within
+/// where the planner chooses the path, it does not graze what it passes (the real cell's
+/// calibration and the drives' tracking are not exact). Configurations within
 /// [`orcestra_kinematics::planning::ENDPOINT_ZONE_RAD`] of a segment's ends (a target at an
-/// object, a start beside one) need only be collision-free.
-pub const PLANNING_CLEARANCE_M: f64 = 0.02;
+/// object, a start beside one) keep only [`PLANNING_MIN_CLEARANCE_M`] (none at the start).
+pub const PLANNING_CLEARANCE_M: f64 = 0.01;
 
-/// Distance the joint-space planner keeps from the scene everywhere, its targets included,
-/// m: less than this, and the twin's tracking may turn a graze into a push.
-pub const PLANNING_MIN_CLEARANCE_M: f64 = 0.01;
+/// Distance the joint-space planner keeps from the scene everywhere but at a segment's
+/// start, its targets included, m: a planned path never ends touching an object.
+pub const PLANNING_MIN_CLEARANCE_M: f64 = 0.003;
 
 /// Settings of joint-space planning (part of the pipeline's options).
 #[derive(Debug, Clone, PartialEq)]

@@ -15,6 +15,7 @@
 
 pub mod arm;
 pub mod arm_plan;
+mod arm_reasons;
 pub mod base;
 pub mod humanoid;
 mod sweep;

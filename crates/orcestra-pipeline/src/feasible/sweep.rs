@@ -5,8 +5,8 @@
 
 use nalgebra::Isometry3;
 use orcestra_grounding::{ColliderTag, geometries_overlap};
-use orcestra_plan::{PlacedRobot, RejectionReason};
-use orcestra_robot_model::{CollisionGeometry, LinkId, RobotDescription};
+use orcestra_plan::{Floor, PlacedRobot, RejectionReason};
+use orcestra_robot_model::{CollisionGeometry, Geometry, LinkId, RobotDescription};
 
 use crate::scene_model::SceneModel;
 
@@ -251,4 +251,50 @@ pub fn concatenate(
             }
         }));
     first
+}
+
+/// The first of `links` whose collision shapes come within [`super::arm::FLOOR_CLEARANCE_M`] of the
+/// floor (or below it) over the floor's area, at world link poses `world_from_links`. The
+/// floor is the twin's slab: a link past its edge falls free, and meets nothing.
+pub fn floor_contact(
+    description: &RobotDescription,
+    world_from_links: &[nalgebra::Isometry3<f64>],
+    links: &[LinkId],
+    floor: &Floor,
+) -> Option<LinkId> {
+    links.iter().copied().find(|&link| {
+        description.links[link].collisions.iter().any(|shape| {
+            let world_from_shape = world_from_links[link] * shape.link_from_shape;
+            let centre = world_from_shape.translation.vector;
+            lowest_point_z(&shape.geometry, &world_from_shape)
+                .is_some_and(|z| z < floor.height + super::arm::FLOOR_CLEARANCE_M)
+                && floor.contains_xy(centre.x, centre.y)
+        })
+    })
+}
+
+/// Exact lowest world z of a primitive shape (its support point along −z); `None` for
+/// meshes, which the collision model's hulls answer.
+pub fn lowest_point_z(
+    geometry: &Geometry,
+    world_from_shape: &nalgebra::Isometry3<f64>,
+) -> Option<f64> {
+    let axes = world_from_shape.rotation.to_rotation_matrix();
+    let m = axes.matrix();
+    // z components of the shape's own x, y, z axes in the world.
+    let (ax, ay, az) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+    let centre_z = world_from_shape.translation.z;
+    let drop = match geometry {
+        Geometry::Box { half_extents } => {
+            ax.abs() * half_extents.x + ay.abs() * half_extents.y + az.abs() * half_extents.z
+        }
+        Geometry::Sphere { radius } => *radius,
+        // Axis along the shape's z: the rim's lowest point and the axis's end.
+        Geometry::Cylinder { radius, length } => {
+            az.abs() * length / 2.0 + radius * (1.0 - az * az).max(0.0).sqrt()
+        }
+        Geometry::Capsule { radius, length } => az.abs() * length / 2.0 + radius,
+        Geometry::Mesh { .. } => return None,
+    };
+    Some(centre_z - drop)
 }
