@@ -138,13 +138,30 @@ fn grounding_rays_hit_the_vendor_ur3s_mesh_hulls() {
 
 #[test]
 fn a_wrist_through_the_table_top_is_rejected_by_validation() {
-    let mut pipeline = Pipeline::new(scene(), PipelineOptions::default()).unwrap();
+    // The straight TCP path alone: with the fallback on, the planner would go around.
+    let straight_only = PipelineOptions {
+        planning: orcestra_pipeline::feasible::arm_plan::PlanningOptions {
+            cartesian_fallback: false,
+            ..Default::default()
+        },
+        ..PipelineOptions::default()
+    };
+    let mut pipeline = Pipeline::new(scene(), straight_only).unwrap();
     // From 3 cm above the table top to 13 cm below it beyond the far edge: both targets lie
     // in free space, the straight path between them cuts through the table's edge (at the
     // edge the tool is 1 cm below the top). The tool link has no collision geometry: only
     // the UR3's wrist meshes can see it.
     let from = [TABLE_EDGE_X_M - 0.05, 0.0, TABLE_TOP_M + 0.03];
     let to = [TABLE_EDGE_X_M + 0.15, 0.0, TABLE_TOP_M - 0.13];
+    // With the fallback, the taught path is offered only as the labelled joint-space path.
+    let mut planning = Pipeline::new(scene(), PipelineOptions::default()).unwrap();
+    let proposal = planning.propose(tcp_plan(&[from, to]));
+    if let Validation::Valid(v) = planning.validate(proposal) {
+        assert!(
+            v.preview().path_note().is_some(),
+            "a path through the table is never previewed as the straight path"
+        );
+    }
     let proposal = pipeline.propose(tcp_plan(&[from, to]));
     let Validation::Invalid(rejected) = pipeline.validate(proposal) else {
         panic!("a wrist through the table top must be rejected")
