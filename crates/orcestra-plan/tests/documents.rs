@@ -84,7 +84,7 @@ fn unknown_version_is_an_error() {
     value["schema_version"] = serde_json::json!(99);
     let err = from_json_str::<Episode>(&value.to_string(), "ep.json").unwrap_err();
     assert!(
-        matches!(err, DocumentError::UnsupportedVersion { ref found, supported: 1, .. } if found == "99"),
+        matches!(err, DocumentError::UnsupportedVersion { ref found, supported, .. } if found == "99" && supported == Episode::SCHEMA_VERSION),
         "{err}"
     );
     value.as_object_mut().unwrap().remove("schema_version");
