@@ -157,7 +157,7 @@ impl Pipeline {
         options
             .planning
             .check()
-            .map_err(PipelineError::InvalidOption)?;
+            .map_err(|e| PipelineError::InvalidOption(e.to_string()))?;
         Ok(Pipeline {
             model: SceneModel::new(scene)?,
             options,

@@ -56,21 +56,26 @@ impl Default for PlanningOptions {
     }
 }
 
+/// Why planning options cannot be planned with.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanningOptionsError {
+    /// The time budget is zero or longer than a minute.
+    #[error("planning budget {0:?} must lie in (0, 60 s]")]
+    Budget(Duration),
+    /// The tool cone's half-angle is not finite or outside [0, π/2].
+    #[error("tool cone half-angle {0} rad must lie in [0, π/2]")]
+    Cone(f64),
+}
+
 impl PlanningOptions {
-    /// Why these options cannot be planned with: a zero or absurd budget, a cone outside
-    /// [0°, 90°].
-    pub fn check(&self) -> Result<(), String> {
+    /// Refuses a zero or absurd budget and a cone outside [0°, 90°].
+    pub fn check(&self) -> Result<(), PlanningOptionsError> {
         if self.budget.is_zero() || self.budget > Duration::from_secs(60) {
-            return Err(format!(
-                "planning budget {:?} must lie in (0, 60 s]",
-                self.budget
-            ));
+            return Err(PlanningOptionsError::Budget(self.budget));
         }
         let cone = self.cone_half_angle_rad;
         if !(cone.is_finite() && (0.0..=std::f64::consts::FRAC_PI_2).contains(&cone)) {
-            return Err(format!(
-                "tool cone half-angle {cone} rad must lie in [0, π/2]"
-            ));
+            return Err(PlanningOptionsError::Cone(cone));
         }
         Ok(())
     }
