@@ -1,0 +1,1 @@
+//! The operator's egui panels, window-free (filled in by the panels work).

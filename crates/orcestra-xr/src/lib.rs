@@ -1,0 +1,1 @@
+//! The headset front end (OpenXR), filled in by the XR work.
