@@ -4,7 +4,7 @@
 //! - `cargo xtask test`: the whole test suite, exactly what `.ci/run` runs. First the
 //!   conventions ([`lint`]: `cargo fmt --check`, the layering check against ARCHITECTURE.md,
 //!   `cargo clippy --workspace --all-targets -- -D warnings`, `cargo doc --no-deps` with
-//!   warnings denied, and `check-android`), then installs missing Debian packages when run
+//!   warnings denied, and `check-android`), then the manifest check, then installs missing Debian packages when run
 //!   as root (Mesa's software Vulkan, Xvfb, X client libraries), points the tests at the
 //!   vendor robot descriptions in `../shared/robots`, and runs
 //!   `cargo test --workspace --release` once. `cargo xtask test --no-lint [cargo test
@@ -14,12 +14,18 @@
 //! - `cargo xtask check-android`: type-checks the crates that go into the Quest APK for
 //!   `aarch64-linux-android` (adds the target with rustup when missing), so a desktop-only
 //!   dependency below the front ends is caught before anyone packages an APK.
+//! - `cargo xtask manifest-check`: compiles `assets/android/AndroidManifest.xml` with aapt2
+//!   and checks what aapt reads from it (part of `cargo xtask test`, after `check-android`).
+//! - `cargo xtask apk [--release] [--keystore FILE] [--features LIST]`: the Quest APK,
+//!   `target/apk/orcestra.apk` (see [`apk`]). Exit code 2 names a missing piece (NDK or
+//!   kit, packaging tool, OpenXR loader, keystore) in one sentence.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, ExitCode};
 
 use anyhow::{Context, Result, bail};
 
+mod apk;
 mod layers;
 
 /// Debian packages the test suite needs, with the command that proves each is present:
@@ -42,27 +48,44 @@ const DEBIAN_PACKAGES: &[(&str, &str)] = &[
     ),
 ];
 
-fn main() -> Result<()> {
+/// Exit codes: 0 done, 2 a missing piece ([`apk::Missing`], one sentence) or bad usage,
+/// 1 any other failure.
+fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
+    let result = match args.first().map(String::as_str) {
         Some("test") => match args.get(1).map(String::as_str) {
             Some("--no-lint") => test(&args[2..]),
-            _ => {
-                lint()?;
-                test(&args[1..])
-            }
+            _ => lint()
+                .and_then(|()| apk::manifest_check())
+                .and_then(|()| test(&args[1..])),
         },
         Some("lint") => lint(),
         Some("layers") => check_layers(),
         Some("schemas") => schemas(),
         Some("check-android") => check_android(),
+        Some("manifest-check") => apk::manifest_check(),
+        Some("apk") => apk::apk(&args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask <test [--no-lint] [cargo test args..] | lint | layers | \
-                 schemas | check-android>"
+                 schemas | check-android | manifest-check | \
+                 apk [--release] [--keystore FILE] [--features LIST]>"
             );
-            std::process::exit(2);
+            return ExitCode::from(2);
         }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => match e.downcast_ref::<apk::Missing>() {
+            Some(missing) => {
+                eprintln!("xtask: {missing}");
+                ExitCode::from(2)
+            }
+            None => {
+                eprintln!("xtask: error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
     }
 }
 
@@ -166,7 +189,19 @@ fn test(extra: &[String]) -> Result<()> {
 
 /// Installs the Debian packages the tests need when some are missing and we are root.
 fn install_debian_packages() -> Result<()> {
-    let missing: Vec<&str> = DEBIAN_PACKAGES
+    let missing = install_missing(DEBIAN_PACKAGES)?;
+    if !missing.is_empty() {
+        eprintln!(
+            "xtask: missing Debian packages {missing:?} (not root, so not installed; tests \
+             that need them will fail)"
+        );
+    }
+    Ok(())
+}
+
+/// The packages of `packages` (name, shell probe) whose probe fails.
+fn missing_packages(packages: &[(&'static str, &str)]) -> Vec<&'static str> {
+    let mut missing: Vec<&'static str> = packages
         .iter()
         .filter(|(_, probe)| {
             !Command::new("sh")
@@ -176,19 +211,23 @@ fn install_debian_packages() -> Result<()> {
         })
         .map(|(package, _)| *package)
         .collect();
+    missing.dedup();
+    missing
+}
+
+/// Installs the missing packages of `packages` with apt-get when we are root; returns
+/// those still missing (all of them when not root).
+fn install_missing(packages: &[(&'static str, &str)]) -> Result<Vec<&'static str>> {
+    let missing = missing_packages(packages);
     if missing.is_empty() {
-        return Ok(());
+        return Ok(missing);
     }
     let is_root = Command::new("id")
         .arg("-u")
         .output()
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
     if !is_root {
-        eprintln!(
-            "xtask: missing Debian packages {missing:?}; not root, so not installing them \
-             (tests that need them will fail)"
-        );
-        return Ok(());
+        return Ok(missing);
     }
     eprintln!("xtask: installing {missing:?}");
     let apt = |args: &[&str]| -> Result<()> {
@@ -205,7 +244,8 @@ fn install_debian_packages() -> Result<()> {
     apt(&["update", "-q"])?;
     let mut install = vec!["install", "-y", "-q"];
     install.extend(&missing);
-    apt(&install)
+    apt(&install)?;
+    Ok(missing_packages(packages))
 }
 
 /// The library crates that end up in the Quest APK (everything but the gateway, the bench,
@@ -228,24 +268,7 @@ const ANDROID_TARGET: &str = "aarch64-linux-android";
 
 fn check_android() -> Result<()> {
     let root = workspace_root();
-    let installed = Command::new("rustup")
-        .args(["target", "list", "--installed"])
-        .current_dir(&root)
-        .output()
-        .context("running rustup")?;
-    if !String::from_utf8_lossy(&installed.stdout)
-        .lines()
-        .any(|l| l.trim() == ANDROID_TARGET)
-    {
-        let status = Command::new("rustup")
-            .args(["target", "add", ANDROID_TARGET])
-            .current_dir(&root)
-            .status()
-            .context("running rustup target add")?;
-        if !status.success() {
-            bail!("rustup target add {ANDROID_TARGET} failed ({status})");
-        }
-    }
+    ensure_android_target(&root)?;
     let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     cmd.current_dir(&root)
         .args(["check", "--target", ANDROID_TARGET]);
@@ -260,6 +283,29 @@ fn check_android() -> Result<()> {
         "xtask: {} crates check for {ANDROID_TARGET}",
         APK_CRATES.len()
     );
+    Ok(())
+}
+
+/// Adds the Android target's std with rustup (for the toolchain `root` pins) when missing.
+fn ensure_android_target(root: &Path) -> Result<()> {
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .current_dir(root)
+        .output()
+        .context("running rustup")?;
+    if !String::from_utf8_lossy(&installed.stdout)
+        .lines()
+        .any(|l| l.trim() == ANDROID_TARGET)
+    {
+        let status = Command::new("rustup")
+            .args(["target", "add", ANDROID_TARGET])
+            .current_dir(root)
+            .status()
+            .context("running rustup target add")?;
+        if !status.success() {
+            bail!("rustup target add {ANDROID_TARGET} failed ({status})");
+        }
+    }
     Ok(())
 }
 
