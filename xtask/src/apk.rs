@@ -269,7 +269,8 @@ pub fn apk(args: &[String]) -> Result<()> {
     run("zipalign -c -p 4", check_align)?;
     let mut verify = Command::new("apksigner");
     verify
-        .args(["verify", "--verbose", "--min-sdk-version", "29"])
+        // 24 rather than the manifest's 29, so the v2 signature is verified besides v3.
+        .args(["verify", "--verbose", "--min-sdk-version", "24"])
         .arg(&signed);
     run("apksigner verify", verify)?;
     let badging = check_apk_manifest(&signed)?;
@@ -704,6 +705,12 @@ fn openxr_loader(root: &Path, features: Option<&str>) -> Result<Option<PathBuf>>
                 path.display()
             ));
         }
+        if !is_aarch64_elf(&path) {
+            bail!(
+                "ORCESTRA_OPENXR_LOADER={} is not an AArch64 ELF library",
+                path.display()
+            );
+        }
         eprintln!(
             "xtask: shipping {} as lib/arm64-v8a/libopenxr_loader.so",
             path.display()
@@ -743,6 +750,19 @@ fn openxr_loader(root: &Path, features: Option<&str>) -> Result<Option<PathBuf>>
         "no OpenXR loader: {XR_CRATE} does not build openxr with its `static` feature, so set \
          ORCESTRA_OPENXR_LOADER to an arm64-v8a libopenxr_loader.so to ship in the APK"
     ))
+}
+
+/// Whether `path` starts like a 64-bit little-endian AArch64 ELF file.
+fn is_aarch64_elf(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = [0u8; 20];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut head))
+        .is_ok()
+        && head[..4] == *b"\x7fELF"
+        && head[4] == 2
+        && head[5] == 1
+        && u16::from_le_bytes([head[18], head[19]]) == 183
 }
 
 /// Warns when the library exports neither NativeActivity entry point (packaging goes on).
