@@ -735,6 +735,11 @@ fn openxr_loader(root: &Path, features: Option<&str>) -> Result<Option<PathBuf>>
         tree.args(["--features", features]);
     }
     let output = tree.output().context("running cargo tree")?;
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    // `-i openxr-sys` fails with "did not match any packages" when openxr is not used at all.
+    if !output.status.success() && !stderr.contains("did not match any packages") {
+        bail!("cargo tree -p {XR_CRATE} failed: {}", stderr.trim());
+    }
     let statically = output.status.success()
         && String::from_utf8_lossy(&output.stdout)
             .lines()
