@@ -31,11 +31,13 @@
 mod blocking;
 mod client;
 mod error;
+mod job;
 mod request;
 
 pub use blocking::BlockingGatewayClient;
 pub use client::{DEFAULT_CLIENT_TIMEOUT, GatewayClient, request_plan};
 pub use error::ClientError;
+pub use job::{FRONT_END_TIMEOUT, GatewayJob, JobError};
 pub use orcestra_gateway_api::{
     BackendHealth, DEFAULT_MAX_IMAGE_PIXELS, ErrorBody, ErrorCode, ErrorDetail, Health,
     PlanResponse, target_size,
