@@ -7,7 +7,7 @@
 //!
 //! 1. **Toolchain.** With `ANDROID_NDK_HOME` set, the NDK's
 //!    `toolchains/llvm/prebuilt/linux-x86_64/bin/aarch64-linux-android29-clang` links (and
-//!    compiles C/C++ for build scripts; `build/cmake/android.toolchain.cmake` for CMake).
+//!    compiles C/C++ for build scripts; CMake gets its own Android platform on the NDK).
 //!    Otherwise the NDK-free kit `../shared/android` (next to the workspace root): its
 //!    `setup.sh --env` gives cargo the environment, and `setup.sh` runs first only when that
 //!    fails (the kit is cached in `~/.cache/orcestra/`). Either way the library gets the
@@ -158,12 +158,13 @@ pub fn apk(args: &[String]) -> Result<()> {
     if let Some(features) = &args.features {
         build.args(["--features", features]);
     }
-    toolchain.apply(&mut build)?;
+    let target_dir = target_dir(&root)?;
+    let out_dir = target_dir.join("apk");
+    toolchain.apply(&mut build, &out_dir)?;
     run(
         &format!("cargo build -p {XR_CRATE} --target {ANDROID_TARGET} ({profile})"),
         build,
     )?;
-    let target_dir = target_dir(&root)?;
     let built = target_dir
         .join(ANDROID_TARGET)
         .join(profile)
@@ -176,7 +177,6 @@ pub fn apk(args: &[String]) -> Result<()> {
     }
 
     // Stage: strip, check, copy the loader.
-    let out_dir = target_dir.join("apk");
     let work = out_dir.join("work");
     if work.exists() {
         std::fs::remove_dir_all(&work).with_context(|| format!("clearing {}", work.display()))?;
@@ -877,7 +877,11 @@ impl Toolchain {
     }
 
     /// Sets the linker, C/C++ compilers, CMake toolchain and SONAME on a cargo command.
-    fn apply(&self, cmd: &mut Command) -> Result<()> {
+    /// With the NDK, CMake gets a toolchain file for its own Android platform
+    /// (`CMAKE_ANDROID_NDK`, API 29, arm64-v8a), written to `out_dir/android-ndk.cmake`: the
+    /// NDK's `android.toolchain.cmake` would need `-DANDROID_ABI`, which the cmake crate
+    /// cannot be given from outside.
+    fn apply(&self, cmd: &mut Command, out_dir: &Path) -> Result<()> {
         let soname = format!("-C link-arg=-Wl,-soname,lib{LIB_NAME}.so");
         match self {
             Self::Ndk { bin, home } => {
@@ -890,12 +894,24 @@ impl Toolchain {
                     )
                     .env("AR_aarch64_linux_android", bin.join("llvm-ar"))
                     .env("CARGO_TARGET_AARCH64_LINUX_ANDROID_RUSTFLAGS", &soname);
-                let cmake = home.join("build/cmake/android.toolchain.cmake");
-                if cmake.is_file() {
-                    cmd.env("CMAKE_TOOLCHAIN_FILE_aarch64_linux_android", cmake)
-                        .env("ANDROID_PLATFORM", "android-29")
-                        .env("ANDROID_ABI", "arm64-v8a");
-                }
+                std::fs::create_dir_all(out_dir)?;
+                let cmake = out_dir.join("android-ndk.cmake");
+                let ndk = home
+                    .to_string_lossy()
+                    .replace('\\', "/")
+                    .replace('"', "\\\"");
+                std::fs::write(
+                    &cmake,
+                    format!(
+                        "# written by cargo xtask apk: CMake's Android platform on the NDK\n\
+                         set(CMAKE_SYSTEM_NAME Android)\n\
+                         set(CMAKE_SYSTEM_VERSION 29)\n\
+                         set(CMAKE_ANDROID_ARCH_ABI arm64-v8a)\n\
+                         set(CMAKE_ANDROID_NDK \"{ndk}\")\n"
+                    ),
+                )
+                .with_context(|| format!("writing {}", cmake.display()))?;
+                cmd.env("CMAKE_TOOLCHAIN_FILE_aarch64_linux_android", cmake);
             }
             Self::Kit { env, .. } => {
                 for (k, v) in env {
