@@ -123,6 +123,9 @@ pub enum OperatorError {
     /// The pipeline session or the twin failed.
     #[error("pipeline")]
     Pipeline(#[from] PipelineError),
+    /// Detected surfaces would make the scene unusable.
+    #[error("the detected surfaces do not fit the scene: {0}")]
+    Surfaces(#[source] orcestra_plan::SceneError),
 }
 
 impl OperatorError {
@@ -158,6 +161,7 @@ impl OperatorError {
             E::ExecutionTimeout(_) => "execution_timeout",
             E::SessionBusy => "session_busy",
             E::Pipeline(_) => "pipeline",
+            E::Surfaces(_) => "surfaces",
         }
     }
 

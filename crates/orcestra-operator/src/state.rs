@@ -473,3 +473,40 @@ impl Operator {
         Some((shoulder, radius))
     }
 }
+
+/// Id prefix of support surfaces a headset detected (Quest's scene model, a scripted
+/// source): they replace each other, never the scene's own tables.
+pub const DETECTED_SURFACE_PREFIX: &str = "detected_";
+
+impl Operator {
+    /// Real surfaces from the headset: `tables` become support surfaces (ids prefixed
+    /// [`DETECTED_SURFACE_PREFIX`], replacing the previous detection) and `floor_height`,
+    /// when given, the floor. The scene must stay sane (it is checked) and nothing may be
+    /// executing; the plan on screen is dropped, placed robots and taught waypoints stay.
+    pub fn set_detected_surfaces(
+        &mut self,
+        tables: Vec<orcestra_plan::SupportSurface>,
+        floor_height: Option<f64>,
+    ) -> Result<(), OperatorError> {
+        self.ensure_idle()?;
+        let mut scene = self.scene.clone();
+        scene
+            .surfaces
+            .retain(|s| !s.id.starts_with(DETECTED_SURFACE_PREFIX));
+        for mut t in tables {
+            if !t.id.starts_with(DETECTED_SURFACE_PREFIX) {
+                t.id = format!("{DETECTED_SURFACE_PREFIX}{}", t.id);
+            }
+            scene.surfaces.push(t);
+        }
+        if let Some(h) = floor_height {
+            scene.floor.height = h;
+        }
+        scene.check().map_err(OperatorError::Surfaces)?;
+        if scene == self.scene {
+            return Ok(());
+        }
+        self.scene = scene;
+        self.scene_changed()
+    }
+}

@@ -1,0 +1,622 @@
+//! The headset application: the operator workflow (the same `Operator` the desktop drives)
+//! in an OpenXR frame loop — controllers and panels turned into operator steps, the scene
+//! drawn for both eyes, MR/VR switching, scripts, the gateway, session loss without losing
+//! the operator's work.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use nalgebra::{Isometry3, Point3};
+use openxr as xr;
+use orcestra_operator::{Level, Operator, OperatorStep, OperatorView, StepOutcome};
+use orcestra_plan::Scene;
+use orcestra_render::{FrameView, SceneDrawer};
+
+use crate::capture::StereoCapture;
+use crate::error::{XrCall, XrError};
+use crate::frames::{isometry_of_pose, view_from_world, world_from_stage};
+use crate::gpu::{XrGpu, open_xr_gpu};
+use crate::input::{Actions, ControllerInput};
+use crate::interaction::{Intent, Interaction, Ray};
+use crate::lifecycle::LifecycleAction;
+use crate::mode::{Mode, ModeDecision, decide};
+use crate::runtime::{XrRuntime, open_runtime};
+use crate::session::XrSession;
+use crate::stereo::StereoRenderer;
+use crate::surfaces::SurfaceSource;
+
+/// Near and far clip planes of the eyes, m.
+pub const EYE_CLIP_M: (f64, f64) = (0.05, 100.0);
+
+/// How the headset app starts.
+pub struct XrOptions {
+    /// The scene (placed robots, tables, objects).
+    pub scene: Scene,
+    /// Folder the scene's relative paths resolve against.
+    pub scene_dir: Option<PathBuf>,
+    /// VR or MR at start.
+    pub mode: Mode,
+    /// The gateway (`None`: the embedded interpreter).
+    pub gateway: Option<String>,
+    /// OpenXR API layers to enable (e.g. the core-validation layer).
+    pub api_layers: Vec<String>,
+    /// Where support surfaces come from (Quest scene model, scripted, virtual floor).
+    pub surfaces: Box<dyn SurfaceSource>,
+    /// Execution plays as fast as the twin computes (tests).
+    pub fast_playback: bool,
+}
+
+/// What one call of [`XrApp::frame`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameEvent {
+    /// The session is not running yet (or paused): nothing submitted.
+    Idle,
+    /// A frame was submitted (`rendered`: with the projection layer).
+    Submitted {
+        /// Whether the eyes were drawn (`shouldRender`).
+        rendered: bool,
+    },
+    /// The session ended (EXITING or instance loss).
+    Exited,
+}
+
+/// Counters for tests and logs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct XrStats {
+    /// Frames submitted with `xrEndFrame`.
+    pub frames_submitted: u64,
+    /// Of those, with the eyes drawn.
+    pub frames_rendered: u64,
+    /// Frames whose layers included the passthrough layer.
+    pub passthrough_frames: u64,
+    /// Sessions created (more than one: a lost session was replaced).
+    pub sessions: u32,
+    /// CPU time of the last frame's draw-list + record, ms.
+    pub last_record_ms: f64,
+}
+
+/// The headset app. Field order is drop order: the session before the GPU before the
+/// instance.
+pub struct XrApp {
+    session: Option<XrSession>,
+    stereo: StereoRenderer,
+    vlm_view: Option<orcestra_render::OffscreenRenderer>,
+    actions: Actions,
+    gpu: XrGpu,
+    runtime: XrRuntime,
+    /// The operator workflow (kept across sessions).
+    pub operator: Operator,
+    view: OperatorView,
+    drawer: SceneDrawer,
+    /// The controller mapping state.
+    pub interaction: Interaction,
+    choice: Mode,
+    decision: ModeDecision,
+    surfaces: Box<dyn SurfaceSource>,
+    anchor: Isometry3<f64>,
+    input: ControllerInput,
+    last_frame: Option<Instant>,
+    capture_next: bool,
+    last_capture: Option<StereoCapture>,
+    exit_requested: bool,
+    stats: XrStats,
+    panels_visible: bool,
+    gateway_job: Option<orcestra_gateway_client::GatewayJob>,
+    last_views: Option<[FrameView; 2]>,
+    last_head: Option<Isometry3<f64>>,
+}
+
+impl XrApp {
+    /// Opens the runtime, the GPU through it and a session; the operator starts on the
+    /// scene.
+    pub fn new(options: XrOptions) -> Result<XrApp, XrError> {
+        let XrOptions {
+            scene,
+            scene_dir,
+            mode,
+            gateway,
+            api_layers,
+            surfaces,
+            fast_playback,
+        } = options;
+        let mut operator = Operator::new(scene, scene_dir.clone())
+            .map_err(|e| crate::error::InputError::Scene(e.chain()))?;
+        operator.set_gateway(gateway);
+        operator.set_fast_playback(fast_playback);
+        let layers: Vec<&str> = api_layers.iter().map(String::as_str).collect();
+        let runtime = open_runtime(&layers)?;
+        #[cfg(target_os = "android")]
+        let sdk = crate::android::sdk_version();
+        #[cfg(not(target_os = "android"))]
+        let sdk = 0;
+        // SAFETY: the instance was created with XR_KHR_vulkan_enable2.
+        let gpu = unsafe {
+            open_xr_gpu(
+                &runtime.instance,
+                runtime.system,
+                crate::gpu::stereo_features(),
+                sdk,
+            )
+        }?;
+        let (mut actions, bound) = Actions::new(
+            &runtime.instance,
+            runtime.capabilities.touch_controller_plus,
+        )?;
+        tracing::info!(profiles = ?bound.accepted, "controller bindings");
+        let session = XrSession::new(&runtime, &gpu)?;
+        actions.attach(&session.session)?;
+        let stereo = StereoRenderer::new(&gpu, session.color.format, session.color.size)?;
+        let anchor = default_anchor(operator.scene());
+        let decision = decide(mode, &runtime.capabilities, session.passthrough.is_some());
+        if let Some(note) = decision.note {
+            operator.say(Level::Warn, note);
+        }
+        let view = operator.view();
+        Ok(XrApp {
+            session: Some(session),
+            stereo,
+            vlm_view: None,
+            actions,
+            gpu,
+            runtime,
+            operator,
+            view,
+            drawer: SceneDrawer::new(scene_dir),
+            interaction: Interaction::default(),
+            choice: mode,
+            decision,
+            surfaces,
+            anchor,
+            input: ControllerInput::default(),
+            last_frame: None,
+            capture_next: false,
+            last_capture: None,
+            exit_requested: false,
+            stats: XrStats {
+                sessions: 1,
+                ..XrStats::default()
+            },
+            panels_visible: true,
+            gateway_job: None,
+            last_views: None,
+            last_head: None,
+        })
+    }
+
+    /// The runtime's and system's names.
+    pub fn runtime_description(&self) -> String {
+        format!(
+            "{} ({})",
+            self.runtime.runtime_name, self.runtime.system_name
+        )
+    }
+
+    /// Counters.
+    pub fn stats(&self) -> XrStats {
+        self.stats
+    }
+
+    /// The mode in effect and why, if the choice was not honoured.
+    pub fn mode(&self) -> &ModeDecision {
+        &self.decision
+    }
+
+    /// The session's state (None before the first event).
+    pub fn session_state(&self) -> Option<xr::SessionState> {
+        self.session.as_ref().and_then(|s| s.lifecycle.state)
+    }
+
+    /// FOCUSED was reached in this session.
+    pub fn was_focused(&self) -> bool {
+        self.session
+            .as_ref()
+            .is_some_and(|s| s.lifecycle.was_focused)
+    }
+
+    /// The world's pose in the room (`world_from_stage`).
+    pub fn anchor(&self) -> Isometry3<f64> {
+        self.anchor
+    }
+
+    /// The last controller input read.
+    pub fn input(&self) -> &ControllerInput {
+        &self.input
+    }
+
+    /// The right aim ray in the world, from the last input.
+    pub fn right_ray(&self) -> Option<Ray> {
+        let aim = self.input.right.aim_stage?;
+        let world_from_aim = self.anchor * aim;
+        let origin = world_from_aim * Point3::origin();
+        let dir = nalgebra::Unit::new_normalize(world_from_aim * -nalgebra::Vector3::z());
+        Some((origin, dir))
+    }
+
+    /// The head pose in the world from the last frame.
+    pub fn head_world(&self) -> Option<Isometry3<f64>> {
+        self.last_head
+    }
+
+    /// The eye views of the last rendered frame.
+    pub fn last_views(&self) -> Option<[FrameView; 2]> {
+        self.last_views
+    }
+
+    /// Switches VR ↔ MR (MR falls back to VR with a note where it cannot be shown).
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.choice = mode;
+        let passthrough = self
+            .session
+            .as_ref()
+            .is_some_and(|s| s.passthrough.is_some());
+        self.decision = decide(mode, &self.runtime.capabilities, passthrough);
+        if let Some(s) = self.session.as_mut() {
+            s.set_passthrough(self.decision.passthrough_layer);
+        }
+        match self.decision.note {
+            Some(note) => self.operator.say(Level::Warn, note),
+            None => self.operator.say(
+                Level::Info,
+                format!("mode: {}", self.decision.effective.name()),
+            ),
+        }
+    }
+
+    /// Reads back the eye images of the next rendered frame.
+    pub fn capture_next_frame(&mut self) {
+        self.capture_next = true;
+    }
+
+    /// The last captured frame.
+    pub fn last_capture(&self) -> Option<&StereoCapture> {
+        self.last_capture.as_ref()
+    }
+
+    /// Asks the runtime to end the session (the loop then sees STOPPING, EXITING).
+    pub fn request_exit(&mut self) {
+        if self.exit_requested {
+            return;
+        }
+        self.exit_requested = true;
+        if let Some(s) = &self.session {
+            if s.lifecycle.running {
+                if let Err(result) = s.session.request_exit() {
+                    tracing::warn!(%result, "xrRequestExitSession");
+                }
+            }
+        }
+    }
+
+    /// Performs an operator step as a panel click would, keeping the view current.
+    pub fn step(
+        &mut self,
+        step: OperatorStep,
+    ) -> Result<StepOutcome, orcestra_operator::OperatorError> {
+        let result = self.operator.apply(step);
+        if let Err(e) = &result {
+            self.operator.say(Level::Warn, e.chain());
+        }
+        self.view = self.operator.view();
+        result
+    }
+
+    /// The operator's snapshot as last drawn.
+    pub fn view(&self) -> &OperatorView {
+        &self.view
+    }
+
+    /// Handles events, then waits for, draws and submits one frame.
+    pub fn frame(&mut self) -> Result<FrameEvent, XrError> {
+        if self.handle_events()? {
+            return Ok(FrameEvent::Exited);
+        }
+        let Some(session) = self.session.as_ref() else {
+            return Ok(FrameEvent::Exited);
+        };
+        if !session.lifecycle.running {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+            return Ok(FrameEvent::Idle);
+        }
+        self.operator.poll();
+        self.drive_gateway();
+        self.poll_surfaces();
+        self.view = self.operator.view();
+        self.submit_frame()
+    }
+
+    /// Polls OpenXR events; true when the app must stop.
+    fn handle_events(&mut self) -> Result<bool, XrError> {
+        let mut buffer = xr::EventDataBuffer::new();
+        loop {
+            let event = self
+                .runtime
+                .instance
+                .poll_event(&mut buffer)
+                .call("xrPollEvent")?;
+            let Some(event) = event else { return Ok(false) };
+            match event {
+                xr::Event::SessionStateChanged(e) => {
+                    let Some(session) = self.session.as_mut() else {
+                        continue;
+                    };
+                    let action = session.lifecycle.on_state(e.state());
+                    tracing::debug!(state = ?e.state(), ?action, "session state");
+                    match action {
+                        LifecycleAction::Begin => {
+                            session
+                                .session
+                                .begin(xr::ViewConfigurationType::PRIMARY_STEREO)
+                                .call("xrBeginSession")?;
+                            session.set_passthrough(self.decision.passthrough_layer);
+                            if self.exit_requested {
+                                let _ = session.session.request_exit();
+                            }
+                        }
+                        LifecycleAction::End => {
+                            session.session.end().call("xrEndSession")?;
+                        }
+                        LifecycleAction::Exit => return Ok(true),
+                        LifecycleAction::Recreate => self.replace_session()?,
+                        LifecycleAction::None => {}
+                    }
+                }
+                xr::Event::InstanceLossPending(_) => {
+                    self.operator.say(
+                        Level::Error,
+                        "the OpenXR runtime is going away; the operator's work is kept",
+                    );
+                    return Ok(true);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// A lost session: drop it and make a new one; the operator's work stays as it was.
+    fn replace_session(&mut self) -> Result<(), XrError> {
+        self.operator.say(
+            Level::Warn,
+            "the headset session was lost; reconnecting (placed robots and taught waypoints are kept)",
+        );
+        self.session = None;
+        let session = XrSession::new(&self.runtime, &self.gpu)?;
+        self.actions.attach(&session.session)?;
+        self.stereo.resize(&self.gpu, session.color.size);
+        self.session = Some(session);
+        self.stats.sessions += 1;
+        Ok(())
+    }
+
+    fn poll_surfaces(&mut self) {
+        if let Some(detected) = self.surfaces.poll() {
+            let source = self.surfaces.name();
+            match self
+                .operator
+                .set_detected_surfaces(detected.tables, detected.floor_height)
+            {
+                Ok(()) => self
+                    .operator
+                    .say(Level::Info, format!("surfaces from the {source} source")),
+                Err(e) => self.operator.say(Level::Warn, e.chain()),
+            }
+        }
+    }
+
+    fn submit_frame(&mut self) -> Result<FrameEvent, XrError> {
+        let Some(session) = self.session.as_mut() else {
+            return Ok(FrameEvent::Exited);
+        };
+        let state = session.waiter.wait().call("xrWaitFrame")?;
+        session.stream.begin().call("xrBeginFrame")?;
+        let now = Instant::now();
+        let dt = self
+            .last_frame
+            .map_or(1.0 / 90.0, |t| (now - t).as_secs_f64().min(0.1));
+        self.last_frame = Some(now);
+        if !state.should_render {
+            session
+                .stream
+                .end(state.predicted_display_time, self.decision.blend_mode, &[])
+                .call("xrEndFrame")?;
+            self.stats.frames_submitted += 1;
+            return Ok(FrameEvent::Submitted { rendered: false });
+        }
+        let time = state.predicted_display_time;
+        if session.lifecycle.focused() {
+            self.input = self.actions.read(&session.session, &session.space, time)?;
+        }
+        let (_, views) = session
+            .session
+            .locate_views(
+                xr::ViewConfigurationType::PRIMARY_STEREO,
+                time,
+                &session.space,
+            )
+            .call("xrLocateViews")?;
+        if views.len() != 2 {
+            return Err(XrError::NoStereo);
+        }
+        if let Ok(head) = session.view_space.locate(&session.space, time) {
+            self.last_head = Some(self.anchor * isometry_of_pose(&head.pose));
+        }
+        let eye_views = [0, 1].map(|e| eye_frame_view(&views[e], &self.anchor));
+        self.apply_controllers(dt);
+        let session = self.session.as_mut().ok_or(XrError::NoStereo)?;
+        let record_start = Instant::now();
+        let draw = crate::overlay::draw_list(
+            &mut self.drawer,
+            &self.view,
+            &self.interaction,
+            self.input.right.aim_stage.map(|aim| self.anchor * aim),
+            self.decision.transparent_background,
+        );
+        let capture = std::mem::take(&mut self.capture_next);
+        let image = self
+            .stereo
+            .render_frame(&self.gpu, session, &eye_views, &draw, capture)?;
+        self.stats.last_record_ms = record_start.elapsed().as_secs_f64() * 1e3;
+        if let Some(eyes) = image {
+            self.last_capture = Some(StereoCapture {
+                eyes,
+                views: eye_views,
+            });
+        }
+        let rect = xr::Rect2Di {
+            offset: xr::Offset2Di { x: 0, y: 0 },
+            extent: xr::Extent2Di {
+                width: session.color.size.0 as i32,
+                height: session.color.size.1 as i32,
+            },
+        };
+        let projection_views = [0usize, 1].map(|e| {
+            xr::CompositionLayerProjectionView::new()
+                .pose(views[e].pose)
+                .fov(views[e].fov)
+                .sub_image(
+                    xr::SwapchainSubImage::new()
+                        .swapchain(&session.color.swapchain)
+                        .image_array_index(e as u32)
+                        .image_rect(rect),
+                )
+        });
+        let mut flags = xr::CompositionLayerFlags::EMPTY;
+        if self.decision.transparent_background {
+            flags |= xr::CompositionLayerFlags::BLEND_TEXTURE_SOURCE_ALPHA;
+        }
+        let projection = xr::CompositionLayerProjection::new()
+            .space(&session.space)
+            .layer_flags(flags)
+            .views(&projection_views);
+        let passthrough = session
+            .passthrough
+            .as_ref()
+            .filter(|p| self.decision.passthrough_layer && p.running);
+        match passthrough {
+            Some(pt) => {
+                // openxr 0.22 does not export its CompositionLayerPassthroughFB builder: the
+                // raw struct, whose header is the base every layer starts with.
+                let raw = xr::sys::CompositionLayerPassthroughFB {
+                    ty: xr::sys::CompositionLayerPassthroughFB::TYPE,
+                    next: std::ptr::null(),
+                    flags: xr::CompositionLayerFlags::BLEND_TEXTURE_SOURCE_ALPHA,
+                    space: <xr::sys::Space as xr::sys::Handle>::NULL,
+                    layer_handle: pt.layer.as_raw(),
+                };
+                // SAFETY: CompositionLayerBase is repr(transparent) over the layer header,
+                // and the passthrough layer struct begins with that header (the OpenXR
+                // layer-struct convention); `raw` lives until end() returns.
+                let layer = unsafe {
+                    &*(&raw as *const xr::sys::CompositionLayerPassthroughFB
+                        as *const xr::CompositionLayerBase<'_, xr::Vulkan>)
+                };
+                session
+                    .stream
+                    .end(time, self.decision.blend_mode, &[layer, &projection])
+                    .call("xrEndFrame")?;
+                self.stats.passthrough_frames += 1;
+            }
+            None => session
+                .stream
+                .end(time, self.decision.blend_mode, &[&projection])
+                .call("xrEndFrame")?,
+        }
+        self.stats.frames_submitted += 1;
+        self.stats.frames_rendered += 1;
+        self.last_views = Some(eye_views);
+        Ok(FrameEvent::Submitted { rendered: true })
+    }
+
+    /// Turns this frame's controller input into operator steps and app intents.
+    fn apply_controllers(&mut self, dt: f64) {
+        let ray = self.right_ray();
+        let edges = self.interaction.trigger_edges(&self.input.right);
+        let on_panel = false;
+        let intents =
+            self.interaction
+                .update(&self.input, edges, ray.as_ref(), on_panel, &self.view, dt);
+        for intent in intents {
+            match intent {
+                Intent::Step(step) => {
+                    let _ = self.step(step);
+                }
+                Intent::ToggleMode => {
+                    let next = if self.decision.effective == Mode::Mr {
+                        Mode::Vr
+                    } else {
+                        Mode::Mr
+                    };
+                    self.set_mode(next);
+                }
+                Intent::TogglePanels => self.panels_visible = !self.panels_visible,
+            }
+        }
+    }
+
+    /// Sends a pending language command with the head's view, or hands the answer over.
+    fn drive_gateway(&mut self) {
+        crate::language::drive(self);
+    }
+
+    pub(crate) fn gateway_parts(
+        &mut self,
+    ) -> (
+        &mut Operator,
+        &mut Option<orcestra_gateway_client::GatewayJob>,
+        &mut Option<orcestra_render::OffscreenRenderer>,
+        &XrGpu,
+        &mut SceneDrawer,
+        Option<Isometry3<f64>>,
+    ) {
+        (
+            &mut self.operator,
+            &mut self.gateway_job,
+            &mut self.vlm_view,
+            &self.gpu,
+            &mut self.drawer,
+            self.last_head,
+        )
+    }
+
+    /// The choice the operator made (before fallback).
+    pub fn chosen_mode(&self) -> Mode {
+        self.choice
+    }
+
+    /// Whether the panels are shown.
+    pub fn panels_visible(&self) -> bool {
+        self.panels_visible
+    }
+}
+
+/// Where the operator stands at start: at the scene camera's eye (on the floor), facing its
+/// target; without a camera, 2 m back from the origin looking along +x.
+pub fn default_anchor(scene: &Scene) -> Isometry3<f64> {
+    let floor = scene.floor.height;
+    match &scene.camera {
+        Some(c) => {
+            let eye = Point3::from(c.world_from_camera.translation.vector);
+            let forward = c.world_from_camera.rotation * nalgebra::Vector3::z();
+            let yaw = forward.y.atan2(forward.x);
+            world_from_stage(eye, floor, yaw)
+        }
+        None => world_from_stage(Point3::new(-2.0, 0.0, floor), floor, 0.0),
+    }
+}
+
+/// One eye's renderer view from `xrLocateViews` (asymmetric FOV).
+pub fn eye_frame_view(view: &xr::View, anchor: &Isometry3<f64>) -> FrameView {
+    let stage_from_eye = isometry_of_pose(&view.pose);
+    let f = view.fov;
+    FrameView {
+        view_from_world: view_from_world(&stage_from_eye, anchor),
+        projection: orcestra_render::camera::perspective_from_fov(
+            f.angle_left as f64,
+            f.angle_right as f64,
+            f.angle_up as f64,
+            f.angle_down as f64,
+            EYE_CLIP_M.0,
+            EYE_CLIP_M.1,
+        )
+        .cast::<f32>(),
+    }
+}
