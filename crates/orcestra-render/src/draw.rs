@@ -8,6 +8,7 @@ use std::sync::Arc;
 use nalgebra::Matrix4;
 
 use crate::mesh::{CpuMesh, MeshId, Primitive};
+use crate::panels::PanelQuad;
 
 /// Linear RGBA, straight (not premultiplied) alpha, each 0..1.
 pub type LinearRgba = [f32; 4];
@@ -131,8 +132,11 @@ pub struct Label {
 pub struct DrawList {
     /// Mesh instances, opaque and translucent mixed (the renderer sorts).
     pub items: Vec<DrawItem>,
-    /// Image-space rectangles drawn over the 3-D view.
+    /// Image-space rectangles drawn over the 3-D view (mono only: head-locked boxes make
+    /// no sense per eye, so a stereo frame leaves them out).
     pub overlay_boxes: Vec<OverlayBox>,
+    /// Textured world-space panels (mono and stereo; see [`crate::panels`]).
+    pub panels: Vec<PanelQuad>,
     /// Text labels for a UI to draw.
     pub labels: Vec<Label>,
     /// Clear colour, linear.
@@ -146,6 +150,7 @@ impl Default for DrawList {
         DrawList {
             items: Vec::new(),
             overlay_boxes: Vec::new(),
+            panels: Vec::new(),
             labels: Vec::new(),
             background: srgb(BACKGROUND_SRGB, 1.0),
             warnings: Vec::new(),
@@ -162,10 +167,11 @@ impl DrawList {
         self.items.iter().filter(|i| i.is_translucent()).count()
     }
 
-    /// Appends another list's items, boxes, labels and warnings.
+    /// Appends another list's items, boxes, panels, labels and warnings.
     pub fn extend(&mut self, other: DrawList) {
         self.items.extend(other.items);
         self.overlay_boxes.extend(other.overlay_boxes);
+        self.panels.extend(other.panels);
         self.labels.extend(other.labels);
         self.warnings.extend(other.warnings);
     }

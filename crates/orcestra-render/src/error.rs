@@ -36,6 +36,21 @@ pub enum RenderError {
     /// The render target's format or sample count does not match the renderer's.
     #[error("render target mismatch: {0}")]
     TargetMismatch(String),
+    /// A multiview (stereo) renderer was asked of a device that lacks what it needs.
+    #[error(
+        "the device cannot draw stereo in one multiview pass: missing features {missing:?}, \
+         max_multiview_view_count {max_views} (needs 2); create the device with \
+         `orcestra_render::stereo_features()` and `max_multiview_view_count >= 2`"
+    )]
+    MultiviewUnsupported {
+        /// Features the device would have to enable (empty when only the limit is short).
+        missing: wgpu::Features,
+        /// The device's `max_multiview_view_count`.
+        max_views: u32,
+    },
+    /// A panel texture the panel pass cannot sample.
+    #[error("panel texture rejected: {0}")]
+    PanelTexture(String),
     /// The GPU readback of the rendered image failed.
     #[error("reading the rendered image back failed: {0}")]
     Readback(String),

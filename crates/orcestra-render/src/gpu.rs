@@ -18,7 +18,8 @@ pub struct Gpu {
 
 impl Gpu {
     /// Opens the default adapter with no surface (backends from `WGPU_BACKEND`, adapter
-    /// choice from `WGPU_ADAPTER_NAME`, as wgpu reads them).
+    /// choice from `WGPU_ADAPTER_NAME`, as wgpu reads them), enabling those of
+    /// [`crate::stereo_features`] the adapter offers (none is required).
     pub fn headless() -> Result<Gpu, RenderError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
@@ -31,9 +32,11 @@ impl Gpu {
         .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         tracing::info!(adapter = %info.name, backend = ?info.backend, device_type = ?info.device_type, "GPU adapter");
+        // Stereo where the adapter can (lavapipe can): offscreen stereo previews and tests.
+        let features = adapter.features() & crate::stereo_features();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("orcestra headless"),
-            required_features: wgpu::Features::empty(),
+            required_features: features,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -50,6 +53,12 @@ impl Gpu {
     pub fn adapter_description(&self) -> String {
         let info = self.adapter.get_info();
         format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+
+    /// Whether the device can hold a [`crate::Renderer::new_multiview`] renderer at
+    /// `sample_count`; `Err` says what is missing.
+    pub fn check_stereo(&self, sample_count: u32) -> Result<(), RenderError> {
+        crate::renderer::check_stereo_device(&self.device, sample_count)
     }
 
     /// Largest texture side the device supports.

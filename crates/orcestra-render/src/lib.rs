@@ -8,7 +8,9 @@
 //! - **what to draw**: [`SceneDrawer`] / [`DrawListBuilder`] turn a scene, robot poses and
 //!   [`Overlays`] into a [`DrawList`] — plain data, world frame (z up), no GPU;
 //! - **how to draw it**: [`Renderer`] takes the caller's device and queue and records a
-//!   frame into any [`RenderTarget`] for a given view and projection;
+//!   frame into any [`RenderTarget`] for a given view and projection — or, built with
+//!   [`Renderer::new_multiview`], both eyes of a headset in one multiview pass into a
+//!   2-layer [`StereoTarget`];
 //! - **where**: [`gpu`] opens a headless device, [`offscreen`] renders to PNG.
 //!
 //! The z-up world ↔ y-up renderer conversion lives in [`frames`] only.
@@ -25,6 +27,7 @@ pub mod mesh;
 pub mod mesh_load;
 pub mod offscreen;
 pub mod overlays;
+pub mod panels;
 mod pipelines;
 pub mod renderer;
 pub mod robots;
@@ -42,6 +45,9 @@ pub use overlays::{
     GroundingMarker, Overlays, PathKind, PlacementGhost, Polyline, ReachVolume, RobotGhost,
     WaypointMarker, WaypointState,
 };
-pub use renderer::{FrameStats, Lighting, Renderer};
+pub use panels::{PanelId, PanelQuad};
+pub use renderer::{FrameStats, Lighting, Renderer, stereo_features};
 pub use scene_draw::{DrawOptions, RobotState, RobotStyle, SceneDrawer};
-pub use targets::{DEPTH_FORMAT, FrameTargets, RenderTarget};
+pub use targets::{
+    DEPTH_FORMAT, FrameTargets, RenderTarget, STEREO_LAYERS, StereoTarget, StereoTargets,
+};

@@ -1,5 +1,7 @@
 //! Pipeline and bind-group creation for the renderer.
 
+use std::num::NonZeroU32;
+
 use crate::mesh::Vertex;
 use crate::targets::DEPTH_FORMAT;
 
@@ -17,8 +19,10 @@ pub(crate) struct InstanceRaw {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub(crate) struct GlobalsRaw {
-    pub clip_from_world: [[f32; 4]; 4],
-    pub eye_world: [f32; 4],
+    /// Per view (index 0 is the mono view).
+    pub clip_from_world: [[[f32; 4]; 4]; 2],
+    /// Per view.
+    pub eye_world: [[f32; 4]; 2],
     pub light_dir: [f32; 4],
     pub params: [f32; 4],
 }
@@ -31,11 +35,21 @@ pub(crate) struct OverlayVertex {
     pub color: [f32; 4],
 }
 
+/// One panel vertex (world position, texture coordinate).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct PanelVertex {
+    pub position: [f32; 3],
+    pub uv: [f32; 2],
+}
+
 pub(crate) struct Pipelines {
     pub globals_layout: wgpu::BindGroupLayout,
+    pub panel_layout: wgpu::BindGroupLayout,
     pub opaque: wgpu::RenderPipeline,
     pub translucent: wgpu::RenderPipeline,
     pub overlay: wgpu::RenderPipeline,
+    pub panel: wgpu::RenderPipeline,
 }
 
 const MESH_SHADER: &str = concat!(
@@ -46,6 +60,26 @@ const OVERLAY_SHADER: &str = concat!(
     include_str!("shaders/common.wgsl"),
     include_str!("shaders/overlay.wgsl")
 );
+const PANEL_SHADER: &str = concat!(
+    include_str!("shaders/common.wgsl"),
+    include_str!("shaders/panel.wgsl")
+);
+
+/// How the vertex shaders declare the view index (see `common.wgsl`).
+const VIEW_INDEX_PARAM: &str = ", @builtin(view_index) view_index: u32";
+
+/// The WGSL a pipeline compiles: as written for multiview; for one view without the
+/// `view_index` builtin (which needs the MULTIVIEW feature), reading view 0 instead.
+pub(crate) fn shader_source(source: &str, multiview: bool) -> String {
+    if multiview {
+        source.to_owned()
+    } else {
+        format!(
+            "const view_index: u32 = 0u;\n{}",
+            source.replace(VIEW_INDEX_PARAM, "")
+        )
+    }
+}
 
 const VERTEX_ATTRS: [wgpu::VertexAttribute; 2] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
@@ -56,9 +90,19 @@ const INSTANCE_ATTRS: [wgpu::VertexAttribute; 9] = wgpu::vertex_attr_array![
 ];
 const OVERLAY_ATTRS: [wgpu::VertexAttribute; 2] =
     wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4];
+const PANEL_ATTRS: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x2];
 
 impl Pipelines {
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, sample_count: u32) -> Self {
+    /// Pipelines for `format` at `sample_count`; `multiview_mask` is `None` for one view or
+    /// the mask of the array layers drawn at once (`0b11`: both eyes).
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        sample_count: u32,
+        multiview_mask: Option<NonZeroU32>,
+    ) -> Self {
+        let multiview = multiview_mask.is_some();
         let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("orcestra globals"),
             entries: &[wgpu::BindGroupLayoutEntry {
@@ -74,19 +118,47 @@ impl Pipelines {
                 count: None,
             }],
         });
+        let panel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("orcestra panel texture"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("orcestra layout"),
             bind_group_layouts: &[Some(&globals_layout)],
             immediate_size: 0,
         });
-        let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("orcestra mesh shader"),
-            source: wgpu::ShaderSource::Wgsl(MESH_SHADER.into()),
-        });
-        let overlay_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("orcestra overlay shader"),
-            source: wgpu::ShaderSource::Wgsl(OVERLAY_SHADER.into()),
-        });
+        let panel_pipeline_layout =
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("orcestra panel layout"),
+                bind_group_layouts: &[Some(&globals_layout), Some(&panel_layout)],
+                immediate_size: 0,
+            });
+        let module = |label: &str, source: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(shader_source(source, multiview).into()),
+            })
+        };
+        let mesh_module = module("orcestra mesh shader", MESH_SHADER);
+        let overlay_module = module("orcestra overlay shader", OVERLAY_SHADER);
+        let panel_module = module("orcestra panel shader", PANEL_SHADER);
         let multisample = wgpu::MultisampleState {
             count: sample_count,
             mask: !0,
@@ -144,7 +216,7 @@ impl Pipelines {
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
                 }),
-                multiview_mask: None,
+                multiview_mask,
                 cache: None,
             })
         };
@@ -182,14 +254,57 @@ impl Pipelines {
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
             }),
-            multiview_mask: None,
+            multiview_mask,
+            cache: None,
+        });
+        let panel = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("orcestra panel"),
+            layout: Some(&panel_pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &panel_module,
+                entry_point: Some("vs_panel"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<PanelVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &PANEL_ATTRS,
+                })],
+            },
+            // Double-sided: a panel reads (mirrored) from behind too.
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            // Drawn after the opaque meshes and before the translucent ones; writes depth so
+            // translucent items behind a panel are hidden by it (transparent texels discard).
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &panel_module,
+                entry_point: Some("fs_panel"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask,
             cache: None,
         });
         Pipelines {
             globals_layout,
+            panel_layout,
             opaque,
             translucent,
             overlay,
+            panel,
         }
     }
 }

@@ -3,8 +3,21 @@
 //! The renderer never creates a device: it takes the caller's `wgpu::Device` and
 //! `wgpu::Queue` (a headless one from [`crate::gpu`], a window's, or one wgpu wraps around
 //! the Vulkan device an OpenXR runtime created), so a stereo swapchain can be a target.
+//!
+//! Two kinds, fixed at construction: [`Renderer::new`] draws one view into a
+//! [`RenderTarget`]; [`Renderer::new_multiview`] draws both eyes in one multiview pass into a
+//! 2-layer [`crate::StereoTarget`] ([`Renderer::prepare_stereo`], [`Renderer::encode_stereo`],
+//! in `stereo.rs`). Both draw the same draw list the same way, world-space panels included
+//! (`panel_pass.rs`); only the image-space overlay boxes are mono-only.
+
+mod panel_pass;
+mod stereo;
+
+pub(crate) use stereo::check_stereo_device;
+pub use stereo::stereo_features;
 
 use std::collections::HashMap;
+use std::num::NonZeroU32;
 use std::ops::Range;
 use std::time::Instant;
 
@@ -71,6 +84,8 @@ pub struct FrameStats {
     pub draw_calls: usize,
     /// Triangles submitted.
     pub triangles: u64,
+    /// World-space panels drawn (those with a texture set).
+    pub panels: usize,
     /// CPU time to sort, pack and upload the frame's data, ms.
     pub prepare_ms: f64,
 }
@@ -105,6 +120,8 @@ pub struct Renderer {
     queue: wgpu::Queue,
     format: wgpu::TextureFormat,
     sample_count: u32,
+    /// `None`: one view; `Some(0b11)`: both eyes in one multiview pass.
+    multiview_mask: Option<NonZeroU32>,
     pipelines: Pipelines,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -115,6 +132,7 @@ pub struct Renderer {
     overlay: wgpu::Buffer,
     overlay_capacity: usize,
     overlay_vertices: u32,
+    panels: panel_pass::PanelPass,
     batches: Vec<Batch>,
     scratch: Vec<InstanceRaw>,
     clear: wgpu::Color,
@@ -128,6 +146,7 @@ impl std::fmt::Debug for Renderer {
         f.debug_struct("Renderer")
             .field("format", &self.format)
             .field("sample_count", &self.sample_count)
+            .field("multiview_mask", &self.multiview_mask)
             .field("meshes", &self.meshes.len())
             .finish_non_exhaustive()
     }
@@ -160,7 +179,17 @@ impl Renderer {
         color_format: wgpu::TextureFormat,
         sample_count: u32,
     ) -> Self {
-        let pipelines = Pipelines::new(device, color_format, sample_count);
+        Self::build(device, queue, color_format, sample_count, None)
+    }
+
+    fn build(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        color_format: wgpu::TextureFormat,
+        sample_count: u32,
+        multiview_mask: Option<NonZeroU32>,
+    ) -> Self {
+        let pipelines = Pipelines::new(device, color_format, sample_count, multiview_mask);
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("orcestra globals"),
             size: std::mem::size_of::<GlobalsRaw>() as u64,
@@ -184,6 +213,8 @@ impl Renderer {
             queue: queue.clone(),
             format: color_format,
             sample_count,
+            multiview_mask,
+            panels: panel_pass::PanelPass::new(device),
             pipelines,
             globals,
             bind_group,
@@ -212,6 +243,11 @@ impl Renderer {
         self.sample_count
     }
 
+    /// Views drawn per pass: 1, or 2 for a multiview (stereo) renderer.
+    pub fn view_count(&self) -> u32 {
+        self.multiview_mask.map_or(1, |m| m.get().count_ones())
+    }
+
     /// Number of file meshes held on the GPU.
     pub fn cached_meshes(&self) -> usize {
         self.meshes.len()
@@ -230,13 +266,27 @@ impl Renderer {
         Ok(stats)
     }
 
-    /// Sorts the draw list (opaque by mesh, translucent back to front), packs instances and
-    /// overlay vertices and uploads them with the queue. CPU work only; nothing is drawn.
+    /// Sorts the draw list (opaque by mesh, translucent back to front), packs instances,
+    /// panel and overlay vertices and uploads them with the queue. CPU work only; nothing is
+    /// drawn. On a multiview renderer both eyes get `view`.
     pub fn prepare(&mut self, size: (u32, u32), view: &FrameView, draw: &DrawList) -> FrameStats {
+        self.prepare_views(size, [view, view], draw, true)
+    }
+
+    /// [`Renderer::prepare`] for `views` (the same one twice for mono); sorting uses the
+    /// midpoint of the eyes; `head_locked` adds the image-space overlay boxes.
+    fn prepare_views(
+        &mut self,
+        size: (u32, u32),
+        views: [&FrameView; 2],
+        draw: &DrawList,
+        head_locked: bool,
+    ) -> FrameStats {
         let start = Instant::now();
         self.frame += 1;
-        let eye = view.eye_world();
-        self.write_globals(view, eye);
+        let eyes = views.map(FrameView::eye_world);
+        let eye = Point3::from((eyes[0].coords + eyes[1].coords) * 0.5);
+        self.write_globals(views, eyes);
         let bg = draw.background;
         // The clear colour is written as is: on a non-sRGB target it must be encoded like
         // everything the shaders write, or the background comes out darker than offscreen.
@@ -336,7 +386,14 @@ impl Renderer {
                 .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.scratch));
         }
 
-        let overlay = overlay_vertices(draw, size);
+        stats.panels = self.panels.prepare(&self.device, &self.queue, draw, eye);
+        stats.draw_calls += stats.panels;
+
+        let overlay = if head_locked {
+            overlay_vertices(draw, size)
+        } else {
+            Vec::new()
+        };
         self.overlay_vertices = overlay.len() as u32;
         if overlay.len() > self.overlay_capacity {
             self.overlay_capacity = overlay.len().next_power_of_two();
@@ -351,16 +408,15 @@ impl Renderer {
         stats
     }
 
-    fn write_globals(&self, view: &FrameView, eye: Point3<f32>) {
+    fn write_globals(&self, views: [&FrameView; 2], eyes: [Point3<f32>; 2]) {
         let l = self.lighting;
         let sun = l
             .sun_direction_world
             .try_normalize(1e-9)
             .unwrap_or_else(Vector3::z);
-        let m = view.clip_from_world();
         let raw = GlobalsRaw {
-            clip_from_world: m.into(),
-            eye_world: [eye.x, eye.y, eye.z, 1.0],
+            clip_from_world: views.map(|v| v.clip_from_world().into()),
+            eye_world: eyes.map(|e| [e.x, e.y, e.z, 1.0]),
             light_dir: [sun.x, sun.y, sun.z, 0.0],
             params: [
                 l.ambient,
@@ -373,12 +429,20 @@ impl Renderer {
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&raw));
     }
 
-    /// Records the render pass of the last prepared frame into `encoder`.
+    /// Records the render pass of the last prepared frame into `encoder`. A multiview
+    /// renderer refuses (it draws into a [`crate::StereoTarget`] with
+    /// [`Renderer::encode_stereo`]).
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         target: &RenderTarget<'_>,
     ) -> Result<(), RenderError> {
+        if self.multiview_mask.is_some() {
+            return Err(RenderError::TargetMismatch(
+                "a multiview renderer draws into a StereoTarget (encode_stereo), not a RenderTarget"
+                    .into(),
+            ));
+        }
         let (view, resolve) = match (self.sample_count > 1, target.msaa_color) {
             (true, Some(msaa)) => (msaa, Some(target.color)),
             (false, _) => (target.color, None),
@@ -412,10 +476,25 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        self.draw_frame(&mut pass);
+        Ok(())
+    }
+
+    /// The draw calls of the prepared frame: opaque meshes, panels, translucent meshes,
+    /// then the overlay boxes (none in a stereo frame).
+    fn draw_frame(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_vertex_buffer(1, self.instances.slice(..));
         let mut translucent_bound: Option<bool> = None;
+        let mut panels_drawn = false;
         for b in &self.batches {
+            if b.translucent && !panels_drawn {
+                self.panels.draw(pass, &self.pipelines);
+                pass.set_bind_group(0, &self.bind_group, &[]);
+                pass.set_vertex_buffer(1, self.instances.slice(..));
+                translucent_bound = None;
+                panels_drawn = true;
+            }
             let mesh = match b.slot {
                 Slot::Primitive(p) => self.primitives.get(&p),
                 Slot::Mesh(id) => self.meshes.get(&id),
@@ -433,12 +512,14 @@ impl Renderer {
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..mesh.index_count, 0, b.instances.clone());
         }
+        if !panels_drawn {
+            self.panels.draw(pass, &self.pipelines);
+        }
         if self.overlay_vertices > 0 {
             pass.set_pipeline(&self.pipelines.overlay);
             pass.set_vertex_buffer(0, self.overlay.slice(..));
             pass.draw(0..self.overlay_vertices, 0..1);
         }
-        Ok(())
     }
 }
 

@@ -1,10 +1,16 @@
 // Shared by every orcestra shader: the per-frame globals and the colour output.
+//
+// Vertex shaders take `@builtin(view_index) view_index: u32` and index the per-view arrays
+// with it. One source serves both renderers: the multiview (stereo) one compiles it as is;
+// the mono one has that parameter removed and `const view_index: u32 = 0u;` prepended
+// (pipelines.rs, `shader_source`), so it needs no MULTIVIEW feature.
 
 struct Globals {
-    // Clip space from world (projection · view_from_world; the world is z up).
-    clip_from_world: mat4x4<f32>,
-    // Eye position, world (w unused).
-    eye_world: vec4<f32>,
+    // Per view (0: left eye or the only view, 1: right eye): clip space from world
+    // (projection · view_from_world; the world is z up).
+    clip_from_world: array<mat4x4<f32>, 2>,
+    // Per view: eye position, world (w unused).
+    eye_world: array<vec4<f32>, 2>,
     // Unit direction towards the sun, world (w unused).
     light_dir: vec4<f32>,
     // x: ambient, y: diffuse, z: specular strength, w: 1 when the target is not sRGB

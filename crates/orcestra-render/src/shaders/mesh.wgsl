@@ -27,25 +27,28 @@ struct VertexOut {
     @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,
     @location(3) shading: f32,
+    // Eye position of this view, world (the same for every vertex).
+    @location(4) @interpolate(flat) eye: vec3<f32>,
 };
 
 @vertex
-fn vs_main(v: VertexIn, i: InstanceIn) -> VertexOut {
+fn vs_main(v: VertexIn, i: InstanceIn, @builtin(view_index) view_index: u32) -> VertexOut {
     let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
     let nmat = mat3x3<f32>(i.n0.xyz, i.n1.xyz, i.n2.xyz);
     let world = model * vec4<f32>(v.position, 1.0);
     var out: VertexOut;
-    out.clip = globals.clip_from_world * world;
+    out.clip = globals.clip_from_world[view_index] * world;
     out.world_pos = world.xyz;
     out.normal = nmat * v.normal;
     out.color = i.color;
     out.shading = i.extra.x;
+    out.eye = globals.eye_world[view_index].xyz;
     return out;
 }
 
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    let to_eye = normalize(globals.eye_world.xyz - in.world_pos);
+    let to_eye = normalize(in.eye - in.world_pos);
     var n = in.normal;
     let len = length(n);
     if (len > 1e-12) {
