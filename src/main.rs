@@ -48,6 +48,9 @@ enum Command {
     /// The desktop windowed debug mode: place twins, jog, teach, preview, confirm, execute,
     /// the language path, episodes.
     Desktop(commands::desktop::Args),
+    /// The headset front end (OpenXR): immersive VR or MR passthrough on a Linux runtime
+    /// (Monado, SteamVR); `--script` performs operator steps through the XR frame loop.
+    Xr(commands::xr::Args),
     /// Run the VLM gateway (axum, loopback by default; embedded interpreter without a VLM).
     Gateway(commands::gateway::Args),
     /// Print the JSON Schemas of orcestra's file formats.
@@ -114,6 +117,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => commands::plan::run_plan(&args),
         Command::Render(args) => commands::render::run(&args),
         Command::Desktop(args) => commands::desktop::run(&args),
+        Command::Xr(args) => commands::xr::run(&args),
         Command::Gateway(args) => commands::gateway::run(&args),
         Command::Schema(args) => commands::schema::run(&args),
         Command::Demo(args) => commands::demo::run(&args),

@@ -11,6 +11,7 @@ pub mod render;
 pub mod replay;
 pub mod schema;
 pub mod teach;
+pub mod xr;
 
 use std::path::PathBuf;
 

@@ -262,6 +262,8 @@ const APK_CRATES: &[&str] = &[
     "orcestra-operator",
     "orcestra-gateway-api",
     "orcestra-gateway-client",
+    "orcestra-panels",
+    "orcestra-xr",
 ];
 
 const ANDROID_TARGET: &str = "aarch64-linux-android";

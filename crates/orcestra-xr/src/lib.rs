@@ -8,6 +8,8 @@
 //! [`mode`] switches VR ↔ MR passthrough; [`surfaces`] feeds real tables into the scene.
 //! [`run`] is `orcestra xr`.
 
+#[cfg(target_os = "android")]
+mod android;
 pub mod app;
 pub mod capture;
 pub mod error;
@@ -19,6 +21,7 @@ mod language;
 pub mod lifecycle;
 pub mod mode;
 pub mod overlay;
+pub mod run;
 pub mod runtime;
 pub mod session;
 pub mod stereo;
@@ -28,3 +31,4 @@ pub mod swapchain;
 pub use app::{FrameEvent, XrApp, XrOptions, XrStats};
 pub use error::{InputError, XrError};
 pub use mode::Mode;
+pub use run::{RunOptions, RunOutcome, run};

@@ -175,14 +175,22 @@ fn create_passthrough(session: &xr::Session<xr::Vulkan>) -> Option<Passthrough> 
     let layer = session
         .create_passthrough_layer(
             &feature,
-            xr::PassthroughFlagsFB::EMPTY,
+            // Created running (an empty flag set is refused by some runtimes), then paused
+            // until MR is chosen.
+            xr::PassthroughFlagsFB::IS_RUNNING_AT_CREATION,
             xr::PassthroughLayerPurposeFB::RECONSTRUCTION,
         )
         .map_err(|r| tracing::warn!(result = %r, "xrCreatePassthroughLayerFB"))
         .ok()?;
-    Some(Passthrough {
+    let mut pt = Passthrough {
         feature,
         layer,
-        running: false,
-    })
+        running: true,
+    };
+    if let Err(result) = pt.layer.pause() {
+        tracing::warn!(%result, "xrPassthroughLayerPauseFB");
+    } else {
+        pt.running = false;
+    }
+    Some(pt)
 }
