@@ -343,7 +343,11 @@ impl App {
         let (view, scratch) = (&self.view, &mut self.scratch);
         let mut steps = Vec::new();
         let out = self.egui_ctx.run_ui(raw, |ui| {
-            steps = crate::ui::draw(ui, view, scratch, &draw, &camera, size, ppp);
+            // Input events reach the first pass only: a click is kept when egui lays out
+            // again.
+            steps.extend(crate::ui::draw(
+                ui, view, scratch, &draw, &camera, size, ppp,
+            ));
         });
         egui_state.handle_platform_output(&window, out.platform_output);
         for step in steps {
