@@ -308,3 +308,24 @@ impl Pipelines {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mono_shaders_lose_the_view_index_builtin() {
+        for source in [MESH_SHADER, OVERLAY_SHADER, PANEL_SHADER] {
+            let mono = shader_source(source, false);
+            assert!(!mono.contains("@builtin(view_index)"), "{mono}");
+            assert!(mono.starts_with("const view_index: u32 = 0u;"));
+            assert_eq!(shader_source(source, true), source);
+        }
+        // The vertex shader that reads per-view globals declares the builtin the one way
+        // the mono substitution removes (the other occurrence is common.wgsl's comment).
+        for source in [MESH_SHADER, PANEL_SHADER] {
+            assert_eq!(source.matches("@builtin(view_index)").count(), 2);
+            assert_eq!(source.matches(VIEW_INDEX_PARAM).count(), 2);
+        }
+    }
+}

@@ -337,6 +337,59 @@ fn multiview_without_the_feature_is_a_typed_error_and_kinds_do_not_mix() {
         }
         other => panic!("expected MultiviewUnsupported, got {other:?}"),
     }
+    // The mono shaders need no MULTIVIEW: a frame with a panel on the plain device.
+    let mut plain = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 4);
+    let plain_targets = orcestra_render::FrameTargets::new(&device, OFFSCREEN_FORMAT, 4, SIZE);
+    let plain_colour = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("plain colour"),
+        size: wgpu::Extent3d {
+            width: SIZE.0,
+            height: SIZE.1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: OFFSCREEN_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let plain_view = plain_colour.create_view(&Default::default());
+    let panel_texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("plain panel"),
+        size: wgpu::Extent3d {
+            width: 4,
+            height: 4,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    plain
+        .set_panel_texture(PanelId(1), &panel_texture.create_view(&Default::default()))
+        .expect("panel texture");
+    let mut draw = DrawList::default();
+    draw.panels.push(panel(PanelId(1)));
+    let camera = ViewCamera::look_at(Point3::new(0.0, 0.0, 1.0), Point3::new(2.0, 0.0, 1.0));
+    let mut encoder =
+        device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+    let stats = plain
+        .render(
+            &mut encoder,
+            &plain_targets.target(&plain_view),
+            &camera.frame(SIZE).expect("view"),
+            &draw,
+        )
+        .expect("mono frame on a device without multiview");
+    assert_eq!(stats.panels, 1);
+    queue.submit(Some(encoder.finish()));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
 
     // A mono renderer refuses a stereo target, a stereo one a mono target.
     let mono_renderer = Renderer::new(&gpu.device, &gpu.queue, OFFSCREEN_FORMAT, 1);

@@ -1,7 +1,7 @@
 // Shared by every orcestra shader: the per-frame globals and the colour output.
 //
-// Vertex shaders take `@builtin(view_index) view_index: u32` and index the per-view arrays
-// with it. One source serves both renderers: the multiview (stereo) one compiles it as is;
+// Vertex shaders take the view-index builtin as their last parameter, written exactly
+// `, @builtin(view_index) view_index: u32`, and index the per-view arrays with it. One source serves both renderers: the multiview (stereo) one compiles it as is;
 // the mono one has that parameter removed and `const view_index: u32 = 0u;` prepended
 // (pipelines.rs, `shader_source`), so it needs no MULTIVIEW feature.
 
