@@ -25,10 +25,8 @@ pub struct XrGpu {
     pub features: wgpu::Features,
 }
 
-/// The features the stereo renderer needs (multiview; arrays of multisampled targets).
-pub fn stereo_features() -> wgpu::Features {
-    wgpu::Features::MULTIVIEW | wgpu::Features::MULTISAMPLE_ARRAY
-}
+/// The features the stereo renderer needs (the renderer's own list).
+pub use orcestra_render::stereo_features;
 
 fn vk_call<T>(call: &'static str, r: Result<T, vk::Result>) -> Result<T, VulkanError> {
     r.map_err(|result| VulkanError::Call { call, result })

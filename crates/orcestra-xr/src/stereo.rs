@@ -1,42 +1,37 @@
-//! Drawing both eyes into the swapchain image: the renderer (the one drawing everything)
-//! gets the image's two array layers as targets and one camera per eye; this module only
-//! acquires, wraps, submits and releases.
+//! Drawing both eyes into the swapchain image in one multiview pass: the renderer (the one
+//! drawing everything) gets the image's two array layers as its target and both eyes'
+//! cameras; this module only acquires, wraps, submits and releases (colour, and depth where
+//! the runtime gave a depth swapchain).
 
-use orcestra_render::{DrawList, FrameTargets, FrameView, Renderer, RgbaImage};
+use orcestra_render::{DrawList, FrameStats, FrameView, Renderer, RgbaImage, StereoTargets};
 
 use crate::error::{XrCall, XrError};
 use crate::gpu::XrGpu;
 use crate::session::XrSession;
 
-/// Renderer and per-eye attachments for the swapchain size.
+/// Samples per pixel of the eye images. One: the runtime's depth swapchain is single-sample
+/// and is used as the depth attachment (the compositor may reproject with it).
+pub const EYE_SAMPLES: u32 = 1;
+
+/// Multiview renderer and per-eye attachments for the swapchain size.
 pub struct StereoRenderer {
     renderer: Renderer,
-    targets: FrameTargets,
-    format: wgpu::TextureFormat,
+    targets: StereoTargets,
 }
 
 impl StereoRenderer {
-    /// A renderer for swapchain images of `format` and per-eye `size`.
+    /// A multiview renderer for swapchain images of `format`, `size` per eye.
     pub fn new(
         gpu: &XrGpu,
         format: wgpu::TextureFormat,
         size: (u32, u32),
     ) -> Result<Self, XrError> {
-        let renderer = Renderer::new(&gpu.device, &gpu.queue, format, 1);
-        let targets = FrameTargets::new(&gpu.device, format, 1, size);
-        Ok(StereoRenderer {
-            renderer,
-            targets,
-            format,
-        })
+        let renderer = Renderer::new_multiview(&gpu.device, &gpu.queue, format, EYE_SAMPLES)?;
+        let targets = StereoTargets::new(&gpu.device, format, EYE_SAMPLES, size);
+        Ok(StereoRenderer { renderer, targets })
     }
 
-    /// The colour format.
-    pub fn format(&self) -> wgpu::TextureFormat {
-        self.format
-    }
-
-    /// The mono renderer (for the view sent to the VLM).
+    /// The renderer (panel textures are registered on it).
     pub fn renderer_mut(&mut self) -> &mut Renderer {
         &mut self.renderer
     }
@@ -46,7 +41,26 @@ impl StereoRenderer {
         self.targets.resize(&gpu.device, size);
     }
 
-    /// Acquires the colour image, draws both eyes, optionally reads them back, submits and
+    /// Prepares and records one stereo frame into `color` (a 2-layer array view) — the CPU
+    /// work the frame budget counts; nothing is submitted.
+    pub fn record(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        depth: Option<&wgpu::TextureView>,
+        views: &[FrameView; 2],
+        draw: &DrawList,
+    ) -> Result<FrameStats, XrError> {
+        let target = match depth {
+            Some(d) => self.targets.target_with_depth(color, d),
+            None => self.targets.target(color),
+        };
+        Ok(self
+            .renderer
+            .render_stereo(encoder, &target, [&views[0], &views[1]], draw)?)
+    }
+
+    /// Acquires the images, draws both eyes, optionally reads them back, submits and
     /// releases.
     pub fn render_frame(
         &mut self,
@@ -56,47 +70,54 @@ impl StereoRenderer {
         draw: &DrawList,
         capture: bool,
     ) -> Result<Option<[RgbaImage; 2]>, XrError> {
-        let index = session
-            .color
-            .swapchain
-            .acquire_image()
-            .call("xrAcquireSwapchainImage")? as usize;
-        session
-            .color
-            .swapchain
-            .wait_image(openxr::Duration::INFINITE)
-            .call("xrWaitSwapchainImage")?;
+        let index = acquire(&mut session.color.swapchain)?;
+        let depth_index = match session.depth.as_mut() {
+            Some(d) => Some(acquire(&mut d.swapchain)?),
+            None => None,
+        };
         let texture = &session.color.textures[index];
-        let size = session.color.size;
-        for (eye, view) in views.iter().enumerate() {
-            let color = texture.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: eye as u32,
-                array_layer_count: Some(1),
-                ..Default::default()
+        let color = StereoTargets::array_view(texture);
+        let depth = session
+            .depth
+            .as_ref()
+            .zip(depth_index)
+            .map(|(d, i)| StereoTargets::array_view(&d.textures[i]));
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("orcestra eyes"),
             });
-            let mut encoder = gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("eye") });
-            self.renderer
-                .render(&mut encoder, &self.targets.target(&color), view, draw)?;
-            gpu.queue.submit([encoder.finish()]);
-        }
-        let image = if capture {
-            Some(crate::capture::read_layers(
+        let recorded = self.record(&mut encoder, &color, depth.as_ref(), views, draw);
+        // Submit even after a recording error: the acquired images must be released.
+        gpu.queue.submit([encoder.finish()]);
+        let image = match (&recorded, capture) {
+            (Ok(_), true) => Some(crate::capture::read_layers(
                 &gpu.device,
                 &gpu.queue,
                 texture,
-                size,
-            )?)
-        } else {
-            None
+                session.color.size,
+            )?),
+            _ => None,
         };
         session
             .color
             .swapchain
             .release_image()
             .call("xrReleaseSwapchainImage")?;
+        if let Some(d) = session.depth.as_mut() {
+            d.swapchain
+                .release_image()
+                .call("xrReleaseSwapchainImage")?;
+        }
+        recorded?;
         Ok(image)
     }
+}
+
+fn acquire(swapchain: &mut openxr::Swapchain<openxr::Vulkan>) -> Result<usize, XrError> {
+    let index = swapchain.acquire_image().call("xrAcquireSwapchainImage")? as usize;
+    swapchain
+        .wait_image(openxr::Duration::INFINITE)
+        .call("xrWaitSwapchainImage")?;
+    Ok(index)
 }
