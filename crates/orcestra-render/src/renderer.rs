@@ -268,9 +268,11 @@ impl Renderer {
 
     /// Sorts the draw list (opaque by mesh, translucent back to front), packs instances,
     /// panel and overlay vertices and uploads them with the queue. CPU work only; nothing is
-    /// drawn. On a multiview renderer both eyes get `view`.
+    /// drawn. On a multiview renderer both eyes get `view` and the overlay boxes are left
+    /// out, as in [`Renderer::prepare_stereo`].
     pub fn prepare(&mut self, size: (u32, u32), view: &FrameView, draw: &DrawList) -> FrameStats {
-        self.prepare_views(size, [view, view], draw, true)
+        let head_locked = self.multiview_mask.is_none();
+        self.prepare_views(size, [view, view], draw, head_locked)
     }
 
     /// [`Renderer::prepare`] for `views` (the same one twice for mono); sorting uses the
