@@ -35,7 +35,7 @@ pub struct Args {
 
 /// Runs `orcestra xr`.
 pub fn run(args: &Args) -> Result<Outcome, Failure> {
-    let mode = Mode::parse(&args.mode)
+    let mode = orcestra_xr::mode::parse_mode(&args.mode)
         .filter(|m| *m != Mode::Desktop)
         .ok_or_else(|| bad_input(orcestra_xr::InputError::UnknownMode(args.mode.clone())))?;
     let (scene, scene_dir) = match &args.scene {

@@ -20,6 +20,7 @@ use crate::input::{Actions, ControllerInput};
 use crate::interaction::{Intent, Interaction, Ray};
 use crate::lifecycle::LifecycleAction;
 use crate::mode::{Mode, ModeDecision, decide};
+use crate::panels::{PanelHit, XrPanels};
 use crate::runtime::{XrRuntime, open_runtime};
 use crate::session::XrSession;
 use crate::stereo::StereoRenderer;
@@ -71,6 +72,8 @@ pub struct XrStats {
     pub passthrough_frames: u64,
     /// Sessions created (more than one: a lost session was replaced).
     pub sessions: u32,
+    /// Frames whose eye images were read back.
+    pub captures: u64,
     /// CPU time of the last frame's draw-list + record, ms.
     pub last_record_ms: f64,
 }
@@ -79,6 +82,7 @@ pub struct XrStats {
 /// instance.
 pub struct XrApp {
     session: Option<XrSession>,
+    panels: XrPanels,
     stereo: StereoRenderer,
     vlm_view: Option<orcestra_render::OffscreenRenderer>,
     actions: Actions,
@@ -100,7 +104,7 @@ pub struct XrApp {
     last_capture: Option<StereoCapture>,
     exit_requested: bool,
     stats: XrStats,
-    panels_visible: bool,
+    push_to_talk: bool,
     gateway_job: Option<orcestra_gateway_client::GatewayJob>,
     last_views: Option<[FrameView; 2]>,
     last_head: Option<Isometry3<f64>>,
@@ -145,8 +149,9 @@ impl XrApp {
         tracing::info!(profiles = ?bound.accepted, "controller bindings");
         let session = XrSession::new(&runtime, &gpu)?;
         actions.attach(&session.session)?;
-        let stereo = StereoRenderer::new(&gpu, session.color.format, session.color.size)?;
+        let mut stereo = StereoRenderer::new(&gpu, session.color.format, session.color.size)?;
         let anchor = default_anchor(operator.scene());
+        let panels = XrPanels::new(&gpu.device, stereo.renderer_mut(), &anchor);
         let decision = decide(mode, &runtime.capabilities, session.passthrough.is_some());
         if let Some(note) = decision.note {
             operator.say(Level::Warn, note);
@@ -154,6 +159,7 @@ impl XrApp {
         let view = operator.view();
         Ok(XrApp {
             session: Some(session),
+            panels,
             stereo,
             vlm_view: None,
             actions,
@@ -176,7 +182,7 @@ impl XrApp {
                 sessions: 1,
                 ..XrStats::default()
             },
-            panels_visible: true,
+            push_to_talk: false,
             gateway_job: None,
             last_views: None,
             last_head: None,
@@ -257,7 +263,7 @@ impl XrApp {
             Some(note) => self.operator.say(Level::Warn, note),
             None => self.operator.say(
                 Level::Info,
-                format!("mode: {}", self.decision.effective.name()),
+                format!("mode: {}", crate::mode::mode_name(self.decision.effective)),
             ),
         }
     }
@@ -450,12 +456,15 @@ impl XrApp {
             self.input.right.aim_stage.map(|aim| self.anchor * aim),
             self.decision.transparent_background,
         );
+        let mut draw = draw;
+        self.panels.draw(&mut draw);
         let capture = std::mem::take(&mut self.capture_next);
         let image = self
             .stereo
             .render_frame(&self.gpu, session, &eye_views, &draw, capture)?;
         self.stats.last_record_ms = record_start.elapsed().as_secs_f64() * 1e3;
         if let Some(eyes) = image {
+            self.stats.captures += 1;
             self.last_capture = Some(StereoCapture {
                 eyes,
                 views: eye_views,
@@ -526,14 +535,46 @@ impl XrApp {
         Ok(FrameEvent::Submitted { rendered: true })
     }
 
-    /// Turns this frame's controller input into operator steps and app intents.
+    /// Turns this frame's controller input into operator steps and app intents: the ray on
+    /// a panel drives that panel; elsewhere the controller mapping applies.
     fn apply_controllers(&mut self, dt: f64) {
         let ray = self.right_ray();
         let edges = self.interaction.trigger_edges(&self.input.right);
-        let on_panel = false;
-        let intents =
-            self.interaction
-                .update(&self.input, edges, ray.as_ref(), on_panel, &self.view, dt);
+        let hit: Option<PanelHit> = ray.as_ref().and_then(|r| self.panels.hit(r));
+        let status = orcestra_panels::PanelStatus {
+            mode: self.decision.effective,
+            line: self.decision.note.map_or_else(
+                || format!("mode: {}", crate::mode::mode_name(self.decision.effective)),
+                String::from,
+            ),
+            voice: self.push_to_talk.then(|| "recording…".to_owned()),
+        };
+        let panel = self.panels.run(
+            &self.gpu.device,
+            &self.gpu.queue,
+            &self.view,
+            hit,
+            edges.trigger_held,
+            &status,
+        );
+        for step in panel.steps {
+            let _ = self.step(step);
+        }
+        if let Some(mode) = panel.mode_request {
+            self.set_mode(mode);
+        }
+        if self.push_to_talk && !panel.push_to_talk {
+            crate::language::push_to_talk_released(self);
+        }
+        self.push_to_talk = panel.push_to_talk;
+        let intents = self.interaction.update(
+            &self.input,
+            edges,
+            ray.as_ref(),
+            hit.is_some(),
+            &self.view,
+            dt,
+        );
         for intent in intents {
             match intent {
                 Intent::Step(step) => {
@@ -547,7 +588,7 @@ impl XrApp {
                     };
                     self.set_mode(next);
                 }
-                Intent::TogglePanels => self.panels_visible = !self.panels_visible,
+                Intent::TogglePanels => self.panels.visible = !self.panels.visible,
             }
         }
     }
@@ -582,9 +623,26 @@ impl XrApp {
         self.choice
     }
 
-    /// Whether the panels are shown.
-    pub fn panels_visible(&self) -> bool {
-        self.panels_visible
+    /// The world-space panels.
+    pub fn panels(&self) -> &XrPanels {
+        &self.panels
+    }
+
+    /// The push-to-talk recording: on Linux the WAV file named by `ORCESTRA_XR_AUDIO`.
+    pub fn audio_input(&self) -> Option<Vec<u8>> {
+        let path = std::env::var_os("ORCESTRA_XR_AUDIO")?;
+        match std::fs::read(&path) {
+            Ok(bytes) => Some(bytes),
+            Err(e) => {
+                tracing::warn!(path = ?path, "audio input: {e}");
+                None
+            }
+        }
+    }
+
+    /// Push-to-talk is held on the command panel.
+    pub fn push_to_talk(&self) -> bool {
+        self.push_to_talk
     }
 }
 

@@ -21,6 +21,7 @@ mod language;
 pub mod lifecycle;
 pub mod mode;
 pub mod overlay;
+pub mod panels;
 pub mod run;
 pub mod runtime;
 pub mod session;

@@ -6,36 +6,25 @@ use openxr as xr;
 
 use crate::runtime::Capabilities;
 
-/// The operator's choice.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Mode {
-    /// The desktop window (not on the headset: the headset front end keeps VR).
-    Desktop,
-    /// Immersive VR: the virtual scene, opaque.
-    #[default]
-    Vr,
-    /// Mixed reality: the room through passthrough, the twins over it.
-    Mr,
+/// The operator's choice (the panels' mode row offers the same three).
+pub use orcestra_panels::Mode;
+
+/// Parses `vr` / `mr` / `desktop` (the command line's `--mode`).
+pub fn parse_mode(s: &str) -> Option<Mode> {
+    match s {
+        "vr" => Some(Mode::Vr),
+        "mr" => Some(Mode::Mr),
+        "desktop" => Some(Mode::Desktop),
+        _ => None,
+    }
 }
 
-impl Mode {
-    /// Parses `vr` / `mr` (the command line's `--mode`).
-    pub fn parse(s: &str) -> Option<Mode> {
-        match s {
-            "vr" => Some(Mode::Vr),
-            "mr" => Some(Mode::Mr),
-            "desktop" => Some(Mode::Desktop),
-            _ => None,
-        }
-    }
-
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Desktop => "desktop",
-            Mode::Vr => "vr",
-            Mode::Mr => "mr",
-        }
+/// Lower-case name.
+pub fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Desktop => "desktop",
+        Mode::Vr => "vr",
+        Mode::Mr => "mr",
     }
 }
 
@@ -130,7 +119,7 @@ mod tests {
         );
         let d = decide(Mode::Vr, &caps, true);
         assert!(!d.passthrough_layer && d.note.is_none());
-        assert_eq!(Mode::parse("ar"), None);
-        assert_eq!(Mode::parse("mr"), Some(Mode::Mr));
+        assert_eq!(parse_mode("ar"), None);
+        assert_eq!(parse_mode("mr"), Some(Mode::Mr));
     }
 }

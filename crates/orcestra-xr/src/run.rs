@@ -78,18 +78,24 @@ pub fn run(options: XrOptions, run: RunOptions) -> Result<RunOutcome, XrError> {
     tracing::info!(runtime = %app.runtime_description(), "headset front end running");
     let mut runner = run.script.clone().map(ScriptRunner::new);
     let mut refused: Option<(usize, String)> = None;
-    let mut pending_shot: Option<PathBuf> = None;
+    // A screenshot waits for the capture made after it was asked for: (path, captures then).
+    let mut pending_shot: Option<(PathBuf, u64)> = None;
     let mut finishing = false;
+    let mut exiting = false;
     loop {
         let event = app.frame()?;
         if event == FrameEvent::Exited {
             break;
         }
         let rendered = app.stats().frames_rendered;
-        if let Some(path) = pending_shot.take_if(|_| app.last_capture().is_some()) {
+        if let Some((path, _)) = pending_shot.take_if(|(_, at)| app.stats().captures > *at) {
             write_screenshot(&app, &path)?;
         }
         if finishing {
+            if pending_shot.is_none() && !exiting {
+                exiting = true;
+                app.request_exit();
+            }
             continue;
         }
         let mut done = run
@@ -105,7 +111,7 @@ pub fn run(options: XrOptions, run: RunOptions) -> Result<RunOutcome, XrError> {
                 } => match *result {
                     Ok(StepOutcome::ScreenshotRequested(path)) => {
                         app.capture_next_frame();
-                        pending_shot = Some(path);
+                        pending_shot = Some((path, app.stats().captures));
                     }
                     Ok(_) => {}
                     Err(e) => {
@@ -121,19 +127,18 @@ pub fn run(options: XrOptions, run: RunOptions) -> Result<RunOutcome, XrError> {
             }
         }
         if done {
+            finishing = true;
             if let Some(path) = run.screenshot.clone() {
                 app.capture_next_frame();
-                pending_shot = Some(path);
+                pending_shot = Some((path, app.stats().captures));
             }
-            finishing = true;
-            app.request_exit();
         }
     }
-    if let Some(path) = pending_shot {
-        // The session ended before the capture frame: write what was last captured.
-        if app.last_capture().is_some() {
-            write_screenshot(&app, &path)?;
-        }
+    if let Some((path, _)) = pending_shot {
+        return Err(XrError::Readback(format!(
+            "the session ended before the frame for {} was drawn",
+            path.display()
+        )));
     }
     let frames = app.stats().frames_submitted;
     Ok(match refused {
