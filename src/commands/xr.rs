@@ -68,6 +68,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
         api_layers: layers,
         surfaces: Box::new(VirtualFloor),
         fast_playback: script.is_some(),
+        episodes_dir: None,
     };
     let run = RunOptions {
         script,

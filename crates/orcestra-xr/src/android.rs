@@ -67,6 +67,7 @@ fn android_main(app: AndroidApp) {
                 api_layers: Vec::new(),
                 surfaces: Box::new(VirtualFloor),
                 fast_playback: false,
+                episodes_dir: app.internal_data_path(),
             };
             match XrApp::new(options) {
                 Ok(a) => xr_app = Some(a),

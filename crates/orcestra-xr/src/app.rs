@@ -45,6 +45,8 @@ pub struct XrOptions {
     pub surfaces: Box<dyn SurfaceSource>,
     /// Execution plays as fast as the twin computes (tests).
     pub fast_playback: bool,
+    /// Folder the episode panel saves into and loads from (`None`: the working folder).
+    pub episodes_dir: Option<PathBuf>,
 }
 
 /// What one call of [`XrApp::frame`] did.
@@ -122,6 +124,7 @@ impl XrApp {
             api_layers,
             surfaces,
             fast_playback,
+            episodes_dir,
         } = options;
         let mut operator = Operator::new(scene, scene_dir.clone())
             .map_err(|e| crate::error::InputError::Scene(e.chain()))?;
@@ -151,7 +154,12 @@ impl XrApp {
         actions.attach(&session.session)?;
         let mut stereo = StereoRenderer::new(&gpu, session.color.format, session.color.size)?;
         let anchor = default_anchor(operator.scene());
-        let panels = XrPanels::new(&gpu.device, stereo.renderer_mut(), &anchor);
+        let panels = XrPanels::new(
+            &gpu.device,
+            stereo.renderer_mut(),
+            &anchor,
+            episodes_dir.as_deref(),
+        );
         let decision = decide(mode, &runtime.capabilities, session.passthrough.is_some());
         if let Some(note) = decision.note {
             operator.say(Level::Warn, note);

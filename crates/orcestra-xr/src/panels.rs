@@ -71,15 +71,27 @@ impl XrPanels {
         device: &wgpu::Device,
         renderer: &mut Renderer,
         world_from_stage: &Isometry3<f64>,
+        episodes_dir: Option<&std::path::Path>,
     ) -> Self {
         let painter = PanelPainter::new(device);
+        let mut panels = HeadsetPanels::new();
+        if let Some(dir) = episodes_dir {
+            panels.episode_slots = panels
+                .episode_slots
+                .iter()
+                .map(|slot| dir.join(slot).to_string_lossy().into_owned())
+                .collect();
+            if let Some(first) = panels.episode_slots.first() {
+                panels.state.episode_path = first.clone();
+            }
+        }
         for kind in PanelKind::ALL {
             if let Err(e) = renderer.set_panel_texture(panel_id(kind), painter.texture_view(kind)) {
                 tracing::warn!(?kind, "panel texture: {e}");
             }
         }
         XrPanels {
-            panels: HeadsetPanels::new(),
+            panels,
             painter,
             quads: layout(world_from_stage),
             widgets: Vec::new(),

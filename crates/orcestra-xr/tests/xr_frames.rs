@@ -19,6 +19,7 @@ fn the_default_scene_is_drawn_for_both_eyes_on_a_real_runtime() {
         api_layers: Vec::new(),
         surfaces: Box::new(VirtualFloor),
         fast_playback: true,
+        episodes_dir: None,
     })
     .expect("an XR app on Monado");
     let mut rendered = 0;

@@ -81,3 +81,18 @@ pub fn manifest() -> PathBuf {
             .trim(),
     )
 }
+
+pub mod remote;
+
+/// The runtime with the remote driver on `port` (head and controllers scripted over TCP).
+pub fn setup_runtime_remote(port: u16) -> Option<()> {
+    setup_runtime(true)?;
+    let config = PathBuf::from(std::env::var_os("XDG_CONFIG_HOME").expect("set by setup"));
+    std::fs::create_dir_all(config.join("monado")).unwrap();
+    std::fs::write(
+        config.join("monado/config_v0.json"),
+        format!(r#"{{"active":"remote","remote":{{"version":0,"port":{port},"view_count":2}}}}"#),
+    )
+    .unwrap();
+    Some(())
+}
