@@ -50,6 +50,8 @@ pub struct DrawOptions {
     pub grid_spacing: f64,
     /// Labels for objects and robots.
     pub labels: bool,
+    /// The floor slab and its grid (off in MR passthrough: the real floor shows).
+    pub floor: bool,
 }
 
 impl Default for DrawOptions {
@@ -57,6 +59,7 @@ impl Default for DrawOptions {
         DrawOptions {
             grid_spacing: 0.5,
             labels: true,
+            floor: true,
         }
     }
 }
@@ -142,6 +145,10 @@ impl SceneDrawer {
     /// Floor with its grid, support surfaces (tables) and labelled objects.
     pub fn add_statics(&mut self, b: &mut DrawListBuilder, scene: &Scene) {
         let floor = &scene.floor;
+        if !self.options.floor {
+            self.add_surfaces(b, scene);
+            return;
+        }
         let [hx, hy] = floor.half_extents.map(|v| v.abs());
         b.cuboid(
             &Isometry3::translation(0.0, 0.0, floor.height - 0.01),
@@ -180,8 +187,13 @@ impl SceneDrawer {
                 );
             }
         }
+        self.add_surfaces(b, scene);
+    }
+
+    /// Tables and objects.
+    fn add_surfaces(&mut self, b: &mut DrawListBuilder, scene: &Scene) {
         for s in &scene.surfaces {
-            add_table(b, s, floor.height);
+            add_table(b, s, scene.floor.height);
         }
         for o in &scene.objects {
             self.add_object(b, o);

@@ -49,6 +49,7 @@ pub fn draw_list(
             });
         }
     }
+    drawer.options.floor = !transparent;
     let mut draw = match drawer.draw_list(&view.scene, &view.robot_states, &overlays) {
         Ok(d) => d,
         Err(e) => {
