@@ -46,6 +46,16 @@ const DEBIAN_PACKAGES: &[(&str, &str)] = &[
         "libxkbcommon-x11-0",
         "dpkg -s libxkbcommon-x11-0 >/dev/null 2>&1",
     ),
+    // The OpenXR loader the headset front end opens, and the Khronos API validation layer
+    // one XR test runs under.
+    (
+        "libopenxr-loader1",
+        "dpkg -s libopenxr-loader1 >/dev/null 2>&1",
+    ),
+    (
+        "openxr-layer-corevalidation",
+        "dpkg -s openxr-layer-corevalidation >/dev/null 2>&1",
+    ),
 ];
 
 /// Exit codes: 0 done, 2 a missing piece ([`apk::Missing`], one sentence) or bad usage,
@@ -180,9 +190,35 @@ fn test(extra: &[String]) -> Result<()> {
         }
         cmd.env("XDG_RUNTIME_DIR", xdg);
     }
+    build_xr_runtime(&root)?;
     let status = cmd.status().context("running cargo test")?;
     if !status.success() {
         bail!("cargo test failed ({status})");
+    }
+    Ok(())
+}
+
+/// Builds the OpenXR runtime the XR tests run against (Monado, `../shared/xr/runtime`,
+/// cached outside the repository) once, before the tests, so no test pays for it. Missing
+/// `../shared` is said loudly; under CI it is an error (the XR tests must run there).
+fn build_xr_runtime(root: &Path) -> Result<()> {
+    let script = root.join("../shared/xr/runtime/build.sh");
+    if !script.exists() {
+        if std::env::var_os("CI").is_some() {
+            bail!("no OpenXR runtime source at {} under CI", script.display());
+        }
+        eprintln!(
+            "xtask: warning: no OpenXR runtime source at {}: the XR tests will say they are skipped",
+            script.display()
+        );
+        return Ok(());
+    }
+    let status = Command::new("sh")
+        .arg(&script)
+        .status()
+        .context("running the OpenXR runtime's build.sh")?;
+    if !status.success() {
+        bail!("building the OpenXR runtime failed ({status})");
     }
     Ok(())
 }

@@ -14,6 +14,12 @@ pub enum XrError {
         "no OpenXR runtime is available ({0}); start one (Monado, SteamVR, the Quest) or set XR_RUNTIME_JSON"
     )]
     NoRuntime(xr::sys::Result),
+    /// A runtime was found but refused to create an instance (its compositor could not
+    /// start: no Vulkan driver, no display, ...).
+    #[error(
+        "the OpenXR runtime refused to start ({0}); see its log (a Vulkan driver must be installed: mesa-vulkan-drivers, VK_ICD_FILENAMES)"
+    )]
+    RuntimeRefused(xr::sys::Result),
     /// The runtime lacks an extension orcestra cannot run without.
     #[error("the OpenXR runtime does not offer {0}, which the headset front end needs")]
     MissingExtension(&'static str),
@@ -137,6 +143,7 @@ impl XrError {
         match self {
             XrError::Loader(_)
             | XrError::NoRuntime(_)
+            | XrError::RuntimeRefused(_)
             | XrError::MissingExtension(_)
             | XrError::NoHmd(_)
             | XrError::NoStereo

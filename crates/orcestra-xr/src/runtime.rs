@@ -53,14 +53,26 @@ pub fn open_runtime(layers: &[&str]) -> Result<XrRuntime, XrError> {
         unsafe { xr::Entry::load(&platform) }.map_err(|e| XrError::Loader(e.to_string()))?;
     let offered = match entry.enumerate_extensions() {
         Ok(offered) => offered,
-        Err(result) => return Err(XrError::NoRuntime(result)),
+        Err(xr::sys::Result::ERROR_RUNTIME_UNAVAILABLE) => {
+            return Err(XrError::NoRuntime(
+                xr::sys::Result::ERROR_RUNTIME_UNAVAILABLE,
+            ));
+        }
+        Err(result) => return Err(XrError::RuntimeRefused(result)),
     };
     if !offered.khr_vulkan_enable2 {
         return Err(XrError::MissingExtension("XR_KHR_vulkan_enable2"));
     }
     let mut wanted = xr::ExtensionSet::default();
     wanted.khr_vulkan_enable2 = true;
-    wanted.ext_local_floor = offered.ext_local_floor;
+    // An API layer older than XR_EXT_local_floor (OpenXR 1.0.29; Debian 12's validation
+    // layer is 1.0.20) rejects its reference space as an unknown enum: with such a layer
+    // the world is anchored in STAGE instead.
+    let old_layer = old_api_layer(&entry, layers, xr::Version::new(1, 0, 29));
+    if let Some(name) = &old_layer {
+        tracing::info!(layer = %name, "XR_EXT_local_floor left off: the layer predates it");
+    }
+    wanted.ext_local_floor = offered.ext_local_floor && old_layer.is_none();
     wanted.fb_passthrough = offered.fb_passthrough;
     wanted.ext_hand_tracking = offered.ext_hand_tracking;
     wanted.meta_touch_controller_plus = offered.meta_touch_controller_plus;
@@ -81,7 +93,10 @@ pub fn open_runtime(layers: &[&str]) -> Result<XrRuntime, XrError> {
     };
     let instance = entry
         .create_instance(&app, &wanted, layers, &platform)
-        .map_err(XrError::NoRuntime)?;
+        .map_err(|r| match r {
+            xr::sys::Result::ERROR_RUNTIME_UNAVAILABLE => XrError::NoRuntime(r),
+            other => XrError::RuntimeRefused(other),
+        })?;
     let properties = instance.properties().call("xrGetInstanceProperties")?;
     let system = instance
         .system(xr::FormFactor::HEAD_MOUNTED_DISPLAY)
@@ -133,4 +148,20 @@ pub fn open_runtime(layers: &[&str]) -> Result<XrRuntime, XrError> {
         eye_size,
         blend_modes,
     })
+}
+
+/// The first of `layers` whose OpenXR version is older than `version`.
+/// Layers the loader enables from `XR_ENABLE_API_LAYERS` count too.
+fn old_api_layer(entry: &xr::Entry, layers: &[&str], version: xr::Version) -> Option<String> {
+    let from_env = std::env::var("XR_ENABLE_API_LAYERS").unwrap_or_default();
+    let mut names: Vec<&str> = layers.to_vec();
+    names.extend(from_env.split([':', ';', ',']).filter(|s| !s.is_empty()));
+    if names.is_empty() {
+        return None;
+    }
+    let known = entry.enumerate_layers().unwrap_or_default();
+    known
+        .into_iter()
+        .find(|l| names.contains(&l.layer_name.as_str()) && l.spec_version < version)
+        .map(|l| l.layer_name)
 }
