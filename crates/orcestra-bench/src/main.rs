@@ -7,6 +7,7 @@
 //! `cargo run --release -p orcestra-bench -- render --json`
 //! `cargo run --release -p orcestra-bench -- jog --json`
 //! `cargo run --release -p orcestra-bench -- planning --json`
+//! `cargo run --release -p orcestra-bench -- xr --json`
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -19,6 +20,7 @@ mod physics;
 mod planning;
 mod presolve;
 mod render;
+mod xr;
 
 #[derive(Parser)]
 #[command(name = "orcestra-bench", about = "orcestra benchmarks (JSON output)")]
@@ -45,6 +47,8 @@ enum Command {
     Jog(jog::Args),
     /// Joint-space planning: valid plans between random target pairs, UR3 and KR 600.
     Planning(planning::Args),
+    /// The headset's frame budget: CPU time to prepare and record one stereo frame.
+    Xr(xr::Args),
 }
 
 fn main() -> Result<()> {
@@ -57,5 +61,6 @@ fn main() -> Result<()> {
         Command::Render(args) => render::run(&args),
         Command::Jog(args) => jog::run(&args),
         Command::Planning(args) => planning::run(&args),
+        Command::Xr(args) => xr::run(&args),
     }
 }
