@@ -29,7 +29,7 @@ pub use apply::{EXECUTION_TIMEOUT, ExecutionEnd, ExecutionResult, StepOutcome};
 pub use error::{OperatorError, PlacementProblem};
 pub use language::GatewayRequest;
 pub use orcestra_plan::OperatorStep;
-pub use state::{JointInfo, Level, Operator, Placement, TaughtPoint};
+pub use state::{DETECTED_SURFACE_PREFIX, JointInfo, Level, Operator, Placement, TaughtPoint};
 pub use view::{
     OperatorView, PlanStatus, SelectedRobot, plan_camera, preview_overlays, rejection_overlays,
     render_overlays_png, validation_overlays,

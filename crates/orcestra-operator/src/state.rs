@@ -480,7 +480,7 @@ pub const DETECTED_SURFACE_PREFIX: &str = "detected_";
 
 impl Operator {
     /// Real surfaces from the headset: `tables` become support surfaces (ids prefixed
-    /// [`DETECTED_SURFACE_PREFIX`], replacing the previous detection) and `floor_height`,
+    /// [`crate::DETECTED_SURFACE_PREFIX`], replacing the previous detection) and `floor_height`,
     /// when given, the floor. The scene must stay sane (it is checked) and nothing may be
     /// executing; the plan on screen is dropped, placed robots and taught waypoints stay.
     pub fn set_detected_surfaces(

@@ -110,6 +110,8 @@ pub struct XrApp {
     gateway_job: Option<orcestra_gateway_client::GatewayJob>,
     last_views: Option<[FrameView; 2]>,
     last_head: Option<Isometry3<f64>>,
+    last_time: xr::Time,
+    completed_requests: Vec<u64>,
 }
 
 impl XrApp {
@@ -161,6 +163,12 @@ impl XrApp {
             episodes_dir.as_deref(),
         );
         let decision = decide(mode, &runtime.capabilities, session.passthrough.is_some());
+        let surfaces: Box<dyn SurfaceSource> =
+            if runtime.capabilities.fb_scene && surfaces.is_fallback() {
+                Box::new(crate::fb_scene::FbSceneSource::default())
+            } else {
+                surfaces
+            };
         if let Some(note) = decision.note {
             operator.say(Level::Warn, note);
         }
@@ -194,6 +202,8 @@ impl XrApp {
             gateway_job: None,
             last_views: None,
             last_head: None,
+            last_time: xr::Time::from_nanos(0),
+            completed_requests: Vec::new(),
         })
     }
 
@@ -292,12 +302,10 @@ impl XrApp {
             return;
         }
         self.exit_requested = true;
-        if let Some(s) = &self.session {
-            if s.lifecycle.running {
-                if let Err(result) = s.session.request_exit() {
-                    tracing::warn!(%result, "xrRequestExitSession");
-                }
-            }
+        if let Some(s) = self.session.as_ref().filter(|s| s.lifecycle.running)
+            && let Err(result) = s.session.request_exit()
+        {
+            tracing::warn!(%result, "xrRequestExitSession");
         }
     }
 
@@ -374,6 +382,9 @@ impl XrApp {
                         LifecycleAction::None => {}
                     }
                 }
+                xr::Event::SpaceQueryResultsAvailableFB(e) => {
+                    self.completed_requests.push(e.request_id().into_raw());
+                }
                 xr::Event::InstanceLossPending(_) => {
                     self.operator.say(
                         Level::Error,
@@ -402,7 +413,15 @@ impl XrApp {
     }
 
     fn poll_surfaces(&mut self) {
-        if let Some(detected) = self.surfaces.poll() {
+        let requests = std::mem::take(&mut self.completed_requests);
+        let frame = crate::surfaces::SurfaceFrame {
+            session: self.session.as_ref().map(|s| &s.session),
+            space: self.session.as_ref().map(|s| &s.space),
+            time: self.last_time,
+            world_from_stage: self.anchor,
+            completed_requests: &requests,
+        };
+        if let Some(detected) = self.surfaces.poll(&frame) {
             let source = self.surfaces.name();
             match self
                 .operator
@@ -436,6 +455,7 @@ impl XrApp {
             return Ok(FrameEvent::Submitted { rendered: false });
         }
         let time = state.predicted_display_time;
+        self.last_time = time;
         if session.lifecycle.focused() {
             self.input = self.actions.read(&session.session, &session.space, time)?;
         }
@@ -606,24 +626,15 @@ impl XrApp {
         crate::language::drive(self);
     }
 
-    pub(crate) fn gateway_parts(
-        &mut self,
-    ) -> (
-        &mut Operator,
-        &mut Option<orcestra_gateway_client::GatewayJob>,
-        &mut Option<orcestra_render::OffscreenRenderer>,
-        &XrGpu,
-        &mut SceneDrawer,
-        Option<Isometry3<f64>>,
-    ) {
-        (
-            &mut self.operator,
-            &mut self.gateway_job,
-            &mut self.vlm_view,
-            &self.gpu,
-            &mut self.drawer,
-            self.last_head,
-        )
+    pub(crate) fn gateway_parts(&mut self) -> GatewayParts<'_> {
+        GatewayParts {
+            operator: &mut self.operator,
+            job: &mut self.gateway_job,
+            offscreen: &mut self.vlm_view,
+            gpu: &self.gpu,
+            drawer: &mut self.drawer,
+            head: self.last_head,
+        }
     }
 
     /// The choice the operator made (before fallback).
@@ -652,6 +663,16 @@ impl XrApp {
     pub fn push_to_talk(&self) -> bool {
         self.push_to_talk
     }
+}
+
+/// What the language path uses of the app, borrowed at once.
+pub(crate) struct GatewayParts<'a> {
+    pub operator: &'a mut Operator,
+    pub job: &'a mut Option<orcestra_gateway_client::GatewayJob>,
+    pub offscreen: &'a mut Option<orcestra_render::OffscreenRenderer>,
+    pub gpu: &'a XrGpu,
+    pub drawer: &'a mut SceneDrawer,
+    pub head: Option<Isometry3<f64>>,
 }
 
 /// Where the operator stands at start: at the scene camera's eye (on the floor), facing its

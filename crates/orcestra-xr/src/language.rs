@@ -35,7 +35,12 @@ fn head_camera(
 /// head's view and the scene; the answer comes back like a typed command's.
 pub fn push_to_talk_released(app: &mut XrApp) {
     let audio = app.audio_input();
-    let (operator, job, _, _, _, head) = app.gateway_parts();
+    let crate::app::GatewayParts {
+        operator,
+        job,
+        head,
+        ..
+    } = app.gateway_parts();
     let Some(url) = operator.view().gateway_url.clone() else {
         operator.say(
             orcestra_operator::Level::Warn,
@@ -73,7 +78,14 @@ pub fn push_to_talk_released(app: &mut XrApp) {
 
 /// One frame's part of the language path.
 pub fn drive(app: &mut XrApp) {
-    let (operator, job, offscreen, gpu, drawer, head) = app.gateway_parts();
+    let crate::app::GatewayParts {
+        operator,
+        job,
+        offscreen,
+        gpu,
+        drawer,
+        head,
+    } = app.gateway_parts();
     if let Some(j) = job {
         let Some(result) = j.poll() else { return };
         let Some(j) = job.take() else { return };

@@ -6,13 +6,14 @@
 //! array layers ([`stereo`]); controllers and world-space panels become the operator's steps
 //! ([`interaction`], [`panels`]) on the same [`orcestra_operator::Operator`] the desktop drives;
 //! [`mode`] switches VR ↔ MR passthrough; [`surfaces`] feeds real tables into the scene.
-//! [`run`] is `orcestra xr`.
+//! [`run()`] is `orcestra xr`.
 
 #[cfg(target_os = "android")]
 mod android;
 pub mod app;
 pub mod capture;
 pub mod error;
+pub mod fb_scene;
 pub mod frames;
 pub mod gpu;
 pub mod input;

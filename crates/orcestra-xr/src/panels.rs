@@ -38,6 +38,17 @@ pub struct PanelHit {
     pub distance: f64,
 }
 
+/// What a panel showed when last painted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Painted {
+    kind: PanelKind,
+    pointer_uv: Option<[f32; 2]>,
+    pressed: bool,
+    signature: u64,
+    at_s: f64,
+    passes: u32,
+}
+
 /// What the panels did this frame.
 #[derive(Debug, Default)]
 pub struct PanelFrame {
@@ -59,7 +70,7 @@ pub struct XrPanels {
     /// Per panel: what it showed when last painted (the pointer, the view's signature), and
     /// when; a panel is laid out and painted again only when that changes, or twice a
     /// second (painting four panels every frame costs more than drawing the scene).
-    painted: Vec<(PanelKind, Option<[f32; 2]>, bool, u64, f64, u32)>,
+    painted: Vec<Painted>,
     /// Shown (the menu button toggles).
     pub visible: bool,
 }
@@ -157,30 +168,26 @@ impl XrPanels {
                 pressed: on.is_some() && trigger_held,
                 time_s,
             };
-            let last = self.painted.iter().position(|p| p.0 == kind);
-            let fresh = match last.map(|i| self.painted[i]) {
+            let last = self.painted.iter().position(|p| p.kind == kind);
+            let fresh = last.map(|i| self.painted[i]).is_some_and(|p| {
                 // egui settles its layout over the first passes.
-                Some((_, uv, pressed, sig, at, passes)) => {
-                    passes >= 3
-                        && uv == input.pointer_uv
-                        && pressed == input.pressed
-                        && sig == signature
-                        && time_s - at < 0.5
-                }
-                None => false,
-            };
+                p.passes >= 3
+                    && p.pointer_uv == input.pointer_uv
+                    && p.pressed == input.pressed
+                    && p.signature == signature
+                    && time_s - p.at_s < 0.5
+            });
             if fresh {
                 continue;
             }
-            let passes = last.map_or(0, |i| self.painted[i].5).saturating_add(1);
-            let entry = (
+            let entry = Painted {
                 kind,
-                input.pointer_uv,
-                input.pressed,
+                pointer_uv: input.pointer_uv,
+                pressed: input.pressed,
                 signature,
-                time_s,
-                passes,
-            );
+                at_s: time_s,
+                passes: last.map_or(0, |i| self.painted[i].passes).saturating_add(1),
+            };
             match last {
                 Some(i) => self.painted[i] = entry,
                 None => self.painted.push(entry),

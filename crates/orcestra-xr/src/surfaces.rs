@@ -2,7 +2,8 @@
 //! A [`SurfaceSource`] is polled once per frame; what it finds goes into the operator's scene
 //! snapshot (`Operator::set_detected_surfaces`), so the placement ghost lands on a detected
 //! table exactly as on a scene table on the desktop. Sources: Quest's scene model
-//! (`XR_FB_scene`, see [`crate::fb_scene`]), a scripted list (tests, a saved room), and the
+//! (`XR_FB_scene`, [`crate::fb_scene::FbSceneSource`], chosen by the app when the runtime
+//! offers it), a scripted list (tests, a saved room), and the
 //! virtual floor (nothing detected: the scene's own floor and tables).
 
 use orcestra_plan::SupportSurface;
@@ -16,12 +17,31 @@ pub struct DetectedSurfaces {
     pub floor_height: Option<f64>,
 }
 
+/// What a source may use in one frame (the session exists only on the headset path).
+pub struct SurfaceFrame<'a> {
+    /// The session, when one runs.
+    pub session: Option<&'a openxr::Session<openxr::Vulkan>>,
+    /// The world's reference space.
+    pub space: Option<&'a openxr::Space>,
+    /// The frame's predicted display time.
+    pub time: openxr::Time,
+    /// Where the world stands in the reference space.
+    pub world_from_stage: nalgebra::Isometry3<f64>,
+    /// Asynchronous requests the runtime finished since the last frame (raw ids).
+    pub completed_requests: &'a [u64],
+}
+
 /// A source of real surfaces.
 pub trait SurfaceSource {
     /// A short name for logs and panels.
     fn name(&self) -> &'static str;
     /// New surfaces since the last poll, if any.
-    fn poll(&mut self) -> Option<DetectedSurfaces>;
+    fn poll(&mut self, frame: &SurfaceFrame<'_>) -> Option<DetectedSurfaces>;
+    /// Whether it is the fallback that detects nothing (the headset then uses the runtime's
+    /// scene model where it has one).
+    fn is_fallback(&self) -> bool {
+        false
+    }
 }
 
 /// No detection: the scene's own floor and tables stay.
@@ -32,7 +52,10 @@ impl SurfaceSource for VirtualFloor {
     fn name(&self) -> &'static str {
         "virtual floor"
     }
-    fn poll(&mut self) -> Option<DetectedSurfaces> {
+    fn is_fallback(&self) -> bool {
+        true
+    }
+    fn poll(&mut self, _frame: &SurfaceFrame<'_>) -> Option<DetectedSurfaces> {
         None
     }
 }
@@ -56,7 +79,7 @@ impl SurfaceSource for ScriptedSurfaces {
     fn name(&self) -> &'static str {
         "scripted"
     }
-    fn poll(&mut self) -> Option<DetectedSurfaces> {
+    fn poll(&mut self, _frame: &SurfaceFrame<'_>) -> Option<DetectedSurfaces> {
         self.pending.take()
     }
 }
@@ -103,8 +126,15 @@ mod tests {
             tables: vec![table],
             floor_height: Some(0.0),
         });
-        assert_eq!(s.poll().map(|d| d.tables.len()), Some(1));
-        assert!(s.poll().is_none());
-        assert!(VirtualFloor.poll().is_none());
+        let frame = SurfaceFrame {
+            session: None,
+            space: None,
+            time: openxr::Time::from_nanos(0),
+            world_from_stage: nalgebra::Isometry3::identity(),
+            completed_requests: &[],
+        };
+        assert_eq!(s.poll(&frame).map(|d| d.tables.len()), Some(1));
+        assert!(s.poll(&frame).is_none());
+        assert!(VirtualFloor.poll(&frame).is_none());
     }
 }

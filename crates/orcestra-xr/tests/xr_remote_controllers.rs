@@ -32,10 +32,8 @@ struct Rig {
 impl Rig {
     fn frames(&mut self, n: usize) {
         for _ in 0..n {
-            match self.app.frame().expect("a frame") {
-                FrameEvent::Exited => panic!("the session ended"),
-                _ => {}
-            }
+            let event = self.app.frame().expect("a frame");
+            assert_ne!(event, FrameEvent::Exited, "the session ended");
         }
     }
 
