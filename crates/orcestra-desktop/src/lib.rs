@@ -67,7 +67,7 @@ pub enum DesktopError {
     Window(String),
     /// The gateway URL is unusable.
     #[error("gateway: {0}")]
-    Gateway(String),
+    Gateway(#[source] Box<orcestra_gateway_client::ClientError>),
     /// GPU setup or drawing failed.
     #[error("GPU: {0}")]
     Gpu(String),
@@ -85,7 +85,7 @@ pub fn run_desktop(options: DesktopOptions) -> Result<(), DesktopError> {
     let mut operator =
         Operator::new(scene, scene_dir).map_err(|e| DesktopError::Session(Box::new(e)))?;
     if let Some(url) = &options.gateway_url {
-        language::check_gateway_url(url).map_err(DesktopError::Gateway)?;
+        language::check_gateway_url(url).map_err(|e| DesktopError::Gateway(Box::new(e)))?;
     }
     operator.set_gateway(options.gateway_url.clone());
     let script = match &options.script {

@@ -18,9 +18,9 @@ use orcestra_operator::{Level, Operator, OperatorStep, OperatorView, StepOutcome
 
 use crate::DesktopError;
 use crate::gfx::{EguiFrame, Gfx};
-use crate::language::GatewayJob;
 use crate::orbit::OrbitCamera;
 use crate::ui::{ClickTool, UiScratch};
+use orcestra_gateway_client::{GatewayJob, PlanRequest};
 
 #[derive(Debug, Default)]
 struct Mouse {
@@ -200,7 +200,7 @@ impl App {
                     response: Box::new(response),
                     camera: Some(Box::new(job.camera)),
                 },
-                Err(e) => OperatorStep::GatewayFailed(e),
+                Err(e) => OperatorStep::GatewayFailed(e.to_string()),
             });
             return;
         }
@@ -242,13 +242,10 @@ impl App {
         match image {
             Ok(png) => {
                 tracing::info!(url = %request.url, command = %request.command, bytes = png.len(), "language command sent to the gateway");
-                self.gateway_job = Some(GatewayJob::spawn(
-                    &request.url,
-                    &request.command,
-                    request.scene,
-                    request.camera,
-                    png,
-                ));
+                let mut scene = request.scene;
+                scene.camera = Some(request.camera.clone());
+                let plan = PlanRequest::new(scene, &request.command).with_image(png, "image/png");
+                self.gateway_job = Some(GatewayJob::spawn(&request.url, plan, request.camera));
             }
             Err(e) => {
                 self.step(OperatorStep::GatewayFailed(format!(

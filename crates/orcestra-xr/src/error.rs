@@ -115,9 +115,6 @@ pub enum InputError {
     /// The scene file.
     #[error("scene: {0}")]
     Scene(String),
-    /// The script file.
-    #[error("script: {0}")]
-    Script(String),
     /// A script step the headset cannot perform.
     #[error("script step {index} ({step}) makes no sense on the headset: {why}")]
     StepNotInXr {
@@ -131,9 +128,6 @@ pub enum InputError {
     /// An unknown mode name.
     #[error("unknown mode `{0}` (expected vr or mr)")]
     UnknownMode(String),
-    /// A gateway URL that cannot be used.
-    #[error("gateway: {0}")]
-    Gateway(String),
 }
 
 impl XrError {
