@@ -4,6 +4,8 @@
 //! shared with the headset; the window polls it and hands the answer to the operator.
 
 /// Refuses a gateway URL the client cannot use (at start, before any window opens).
-pub fn check_gateway_url(url: &str) -> Result<(), orcestra_gateway_client::ClientError> {
-    orcestra_gateway_client::GatewayClient::new(url, None).map(|_| ())
+pub fn check_gateway_url(url: &str) -> Result<(), Box<orcestra_gateway_client::ClientError>> {
+    orcestra_gateway_client::GatewayClient::new(url, None)
+        .map(|_| ())
+        .map_err(Box::new)
 }

@@ -85,7 +85,7 @@ pub fn run_desktop(options: DesktopOptions) -> Result<(), DesktopError> {
     let mut operator =
         Operator::new(scene, scene_dir).map_err(|e| DesktopError::Session(Box::new(e)))?;
     if let Some(url) = &options.gateway_url {
-        language::check_gateway_url(url).map_err(|e| DesktopError::Gateway(Box::new(e)))?;
+        language::check_gateway_url(url).map_err(DesktopError::Gateway)?;
     }
     operator.set_gateway(options.gateway_url.clone());
     let script = match &options.script {
