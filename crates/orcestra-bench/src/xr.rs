@@ -17,6 +17,8 @@ use orcestra_operator::{Operator, OperatorStep};
 use orcestra_render::{FrameView, Gpu, Renderer, SceneDrawer, StereoTargets};
 use serde::Serialize;
 
+use crate::render::percentile;
+
 /// Options of the `xr` benchmark.
 #[derive(clap::Args)]
 pub struct Args {
@@ -59,14 +61,6 @@ struct Report {
     instances: usize,
     panels: usize,
     draw_calls: usize,
-}
-
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

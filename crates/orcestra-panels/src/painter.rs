@@ -12,18 +12,9 @@ pub const PANEL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrg
 /// Why a panel texture could not be read back.
 #[derive(Debug, thiserror::Error)]
 pub enum PainterError {
-    /// Waiting for the GPU failed.
-    #[error("waiting for the GPU")]
-    Poll(#[source] wgpu::PollError),
-    /// The read-back buffer could not be mapped.
-    #[error("mapping the read-back buffer")]
-    Map(#[source] wgpu::BufferAsyncError),
-    /// The mapped range could not be read.
-    #[error("reading the mapped range")]
-    Range(#[source] wgpu::MapRangeError),
-    /// The mapping callback never ran.
-    #[error("the read-back mapping never completed")]
-    NoMapping,
+    /// Reading the texture back failed.
+    #[error("reading the panel texture back")]
+    Readback(#[source] orcestra_render::RenderError),
 }
 
 struct Target {
@@ -157,63 +148,21 @@ impl PanelPainter {
         kind: PanelKind,
     ) -> Result<RgbaImage, PainterError> {
         let [width, height] = kind.size_px();
-        let row = width * 4;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("orcestra panel read-back"),
-            size: u64::from(padded) * u64::from(height),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        let encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("orcestra panel read-back"),
         });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: self.texture(kind),
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(height),
-                },
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        );
-        queue.submit(Some(encoder.finish()));
-        let (tx, rx) = std::sync::mpsc::channel();
-        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(PainterError::Poll)?;
-        rx.recv()
-            .map_err(|_| PainterError::NoMapping)?
-            .map_err(PainterError::Map)?;
-        let mut data = Vec::with_capacity((row * height) as usize);
-        {
-            let mapped = buffer.get_mapped_range(..).map_err(PainterError::Range)?;
-            for y in 0..height as usize {
-                let at = y * padded as usize;
-                data.extend_from_slice(&mapped[at..at + row as usize]);
-            }
-        }
-        buffer.unmap();
-        Ok(RgbaImage {
-            width,
-            height,
-            data,
-        })
+        orcestra_render::read_texture_layers(
+            device,
+            queue,
+            encoder,
+            self.texture(kind),
+            (width, height),
+            1,
+        )
+        .map_err(PainterError::Readback)?
+        .pop()
+        .ok_or(PainterError::Readback(
+            orcestra_render::RenderError::Readback("no image".into()),
+        ))
     }
 }

@@ -40,7 +40,9 @@ pub use draw::{DrawItem, DrawList, Label, LabelKind, LinearRgba, MeshRef, Overla
 pub use error::RenderError;
 pub use gpu::Gpu;
 pub use image::{ImageDiff, RgbaImage};
-pub use offscreen::{OffscreenRenderer, OffscreenRequest, RenderStats, render_png};
+pub use offscreen::{
+    OffscreenRenderer, OffscreenRequest, RenderStats, read_texture_layers, render_png,
+};
 pub use overlays::{
     GroundingMarker, Overlays, PathKind, PlacementGhost, Polyline, ReachVolume, RobotGhost,
     WaypointMarker, WaypointState,

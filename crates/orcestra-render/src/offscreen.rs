@@ -167,7 +167,8 @@ impl OffscreenRenderer {
             renderer.render_stereo(&mut encoder, &s.targets.target(&s.view), views, draw)?;
         let start = Instant::now();
         let mut layers = read_layers(
-            &self.gpu,
+            &self.gpu.device,
+            &self.gpu.queue,
             encoder,
             &s.texture,
             &s.readback,
@@ -273,7 +274,8 @@ impl OffscreenRenderer {
             .render(&mut encoder, &s.targets.target(&s.view), view, draw)?;
         let start = Instant::now();
         let image = read_layers(
-            &self.gpu,
+            &self.gpu.device,
+            &self.gpu.queue,
             encoder,
             &s.texture,
             &s.readback,
@@ -342,10 +344,30 @@ fn readback_buffer(device: &wgpu::Device, size: (u32, u32), layers: u32) -> (wgp
     (buffer, padded_row)
 }
 
+/// Reads the first `layers` array layers of an RGBA8 `texture` (`COPY_SRC`) back: the copy
+/// is appended to `encoder`, which is submitted, and the call waits. One image per layer,
+/// rows top to bottom — how offscreen renders, the headset's eye images and panel textures
+/// are read back.
+pub fn read_texture_layers(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    encoder: wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    size: (u32, u32),
+    layers: u32,
+) -> Result<Vec<RgbaImage>, RenderError> {
+    let (readback, padded_row) = readback_buffer(device, size, layers);
+    read_layers(
+        device, queue, encoder, texture, &readback, padded_row, size, layers,
+    )
+}
+
 /// Copies the first `layers` array layers of `texture` into `readback`, submits `encoder`
 /// and waits: one image per layer.
+#[allow(clippy::too_many_arguments)]
 fn read_layers(
-    gpu: &Gpu,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
     mut encoder: wgpu::CommandEncoder,
     texture: &wgpu::Texture,
     readback: &wgpu::Buffer,
@@ -374,12 +396,12 @@ fn read_layers(
             depth_or_array_layers: layers,
         },
     );
-    gpu.queue.submit(Some(encoder.finish()));
+    queue.submit(Some(encoder.finish()));
     let (tx, rx) = std::sync::mpsc::channel();
     readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    gpu.device
+    device
         .poll(wgpu::PollType::wait_indefinitely())
         .map_err(|e| RenderError::Readback(e.to_string()))?;
     rx.recv()

@@ -37,59 +37,23 @@ impl StereoCapture {
     }
 }
 
-/// Copies both layers of `texture` (RGBA8 or BGRA8, sRGB) into images, then records an empty
-/// pass that loads and stores each layer so the image ends in the attachment layout.
+/// Reads both layers of `texture` (RGBA8 or BGRA8, sRGB) back, then records an empty pass
+/// that loads and stores each layer so the image ends in the attachment layout the runtime
+/// expects at release.
 pub fn read_layers(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     size: (u32, u32),
 ) -> Result<[RgbaImage; 2], XrError> {
-    let (w, h) = size;
-    let row = w * 4;
-    let padded =
-        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffers: Vec<wgpu::Buffer> = (0..2)
-        .map(|_| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("eye readback"),
-                size: u64::from(padded) * u64::from(h),
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            })
-        })
-        .collect();
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+    let encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("eye readback"),
     });
-    for (layer, buffer) in buffers.iter().enumerate() {
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: 0,
-                    z: layer as u32,
-                },
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-    }
-    // Back to COLOR_ATTACHMENT layout: a pass that keeps the pixels.
+    let mut images =
+        orcestra_render::read_texture_layers(device, queue, encoder, texture, size, 2)?;
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("eye layout back to attachment"),
+    });
     for layer in 0..2u32 {
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2),
@@ -115,43 +79,15 @@ pub fn read_layers(
         });
     }
     queue.submit([encoder.finish()]);
-    let bgra = matches!(
+    if matches!(
         texture.format(),
         wgpu::TextureFormat::Bgra8UnormSrgb | wgpu::TextureFormat::Bgra8Unorm
-    );
-    let mut images = Vec::with_capacity(2);
-    for buffer in &buffers {
-        let slice = buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| XrError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| XrError::Readback(e.to_string()))?
-            .map_err(|e| XrError::Readback(e.to_string()))?;
-        let mapped = slice
-            .get_mapped_range()
-            .map_err(|e| XrError::Readback(e.to_string()))?;
-        let mut data = Vec::with_capacity((row * h) as usize);
-        for y in 0..h {
-            let start = (y * padded) as usize;
-            data.extend_from_slice(&mapped[start..start + row as usize]);
-        }
-        drop(mapped);
-        buffer.unmap();
-        if bgra {
-            for px in data.chunks_exact_mut(4) {
+    ) {
+        for image in &mut images {
+            for px in image.data.chunks_exact_mut(4) {
                 px.swap(0, 2);
             }
         }
-        images.push(RgbaImage {
-            width: w,
-            height: h,
-            data,
-        });
     }
     let right = images
         .pop()
