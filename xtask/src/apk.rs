@@ -15,8 +15,9 @@
 //!    against the API-29 stubs before it is packaged.
 //! 2. **OpenXR loader.** `ORCESTRA_OPENXR_LOADER=/path/libopenxr_loader.so` (e.g. from the
 //!    Khronos `openxr_loader_for_android` AAR) is shipped as `lib/arm64-v8a/libopenxr_loader.so`.
-//!    Without it the APK can only work when `orcestra-xr` links openxr's bundled loader
-//!    statically (openxr feature `static`, verified with the kit in
+//!    Without it `orcestra-xr` is built with its `static-loader` feature (unless `--features`
+//!    says otherwise), which links openxr's bundled loader statically (openxr feature
+//!    `static`, verified with the kit in
 //!    `../shared/android/README.md`): `cargo tree` decides this before the build, and the
 //!    command says in one line that it relies on the static loader. Neither: exit 2, naming
 //!    `ORCESTRA_OPENXR_LOADER`, since openxr's default `loaded` feature `dlopen`s a loader
@@ -146,7 +147,14 @@ pub fn apk(args: &[String]) -> Result<()> {
     let toolchain = Toolchain::find(&root)?;
     let strip = toolchain.strip()?;
     ensure_android_target(&root)?;
-    let loader = openxr_loader(&root, args.features.as_deref())?;
+    // Without a loader file to ship, link the Khronos loader into the library
+    // (orcestra-xr's `static-loader` feature = openxr's `static`).
+    let features = args.features.clone().or_else(|| {
+        std::env::var_os("ORCESTRA_OPENXR_LOADER")
+            .is_none()
+            .then(|| "static-loader".to_owned())
+    });
+    let loader = openxr_loader(&root, features.as_deref())?;
 
     // Build.
     let profile = if args.release { "release" } else { "debug" };
@@ -155,7 +163,7 @@ pub fn apk(args: &[String]) -> Result<()> {
     if args.release {
         build.arg("--release");
     }
-    if let Some(features) = &args.features {
+    if let Some(features) = &features {
         build.args(["--features", features]);
     }
     let target_dir = target_dir(&root)?;
