@@ -181,6 +181,61 @@ fn orcestra_xr_on_a_real_runtime_and_without_one() {
     assert_eq!(png.width, 2 * 320, "two eyes side by side");
     assert!(orcestra_plan::io::load::<orcestra_plan::Episode>(&episode).is_ok());
 
+    // The language path on the headset: a real gateway on loopback (its embedded
+    // interpreter answers) gets the head's view at the size the VLM takes, its pinhole
+    // camera in the scene and the command; the answer is validated, previewed, confirmed
+    // and executed through the XR frame loop.
+    let saved = dir.join("requests");
+    let tokio = tokio::runtime::Runtime::new().unwrap();
+    let gateway = tokio
+        .block_on(orcestra_gateway::spawn_ephemeral(
+            orcestra_gateway::GatewayConfig::default().with_save_dir(Some(saved.clone())),
+        ))
+        .expect("gateway on loopback");
+    let url = gateway.url();
+    let language = write_script(
+        &dir,
+        "language.json",
+        serde_json::json!([
+            {"command": "move the gripper to the orange cube, then to the black box"},
+            "confirm",
+            "wait_execution",
+        ]),
+    );
+    let o = orcestra(
+        &env,
+        &["--script", language.to_str().unwrap(), "--gateway", &url],
+    );
+    tokio.block_on(gateway.shutdown()).unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let requests: Vec<PathBuf> = std::fs::read_dir(&saved)
+        .expect("the gateway saved the request")
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(requests.len(), 1, "{requests:?}");
+    let image = orcestra_render::RgbaImage::load_png(&requests[0].join("image.png"))
+        .expect("the head's view as PNG");
+    assert!(image.distinct_colours() > 30, "the head's view is blank");
+    assert_eq!(
+        orcestra_gateway::image_prep::target_size(
+            image.width,
+            image.height,
+            orcestra_gateway::config::DEFAULT_MAX_IMAGE_PIXELS
+        ),
+        (image.width, image.height),
+        "the view is sent at the size the VLM takes"
+    );
+    let scene: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(requests[0].join("scene.json")).unwrap()).unwrap();
+    assert_eq!(scene["camera"]["image_size"]["width"], image.width);
+    let head_z = scene["camera"]["world_from_camera"]["position"][2]
+        .as_f64()
+        .unwrap();
+    assert!(
+        head_z > 1.0,
+        "the camera is the standing operator's head: z = {head_z}"
+    );
+
     // (e) Under the Khronos core-validation layer: no error reported. In VR: Debian 12's
     // layer (1.0.20) does not know the FB passthrough layer's structure type and rejects
     // every MR frame (the MR path is checked on the runtime by xr_modes); the reference

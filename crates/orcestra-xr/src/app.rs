@@ -153,7 +153,7 @@ impl XrApp {
         )?;
         tracing::info!(profiles = ?bound.accepted, "controller bindings");
         let session = XrSession::new(&runtime, &gpu)?;
-        actions.attach(&session.session)?;
+        actions.attach(&session.session, runtime.capabilities.hand_tracking)?;
         let mut stereo = StereoRenderer::new(&gpu, session.color.format, session.color.size)?;
         let anchor = default_anchor(operator.scene());
         let panels = XrPanels::new(
@@ -405,7 +405,8 @@ impl XrApp {
         );
         self.session = None;
         let session = XrSession::new(&self.runtime, &self.gpu)?;
-        self.actions.attach(&session.session)?;
+        self.actions
+            .attach(&session.session, self.runtime.capabilities.hand_tracking)?;
         self.stereo.resize(&self.gpu, session.color.size);
         self.session = Some(session);
         self.stats.sessions += 1;

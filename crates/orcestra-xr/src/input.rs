@@ -49,6 +49,9 @@ pub struct Actions {
     menu: xr::Action<bool>,
     hands: [xr::Path; 2],
     aim_spaces: Vec<xr::Space>,
+    /// Right-hand tracker (XR_EXT_hand_tracking), when enabled.
+    hand: Option<xr::HandTracker>,
+    pinching: bool,
 }
 
 /// The interaction profiles bound, with whether each was accepted.
@@ -168,13 +171,27 @@ impl Actions {
                 menu,
                 hands,
                 aim_spaces: Vec::new(),
+                hand: None,
+                pinching: false,
             },
             bound,
         ))
     }
 
-    /// Attaches the set to a (new) session and creates the aim spaces.
-    pub fn attach(&mut self, session: &xr::Session<xr::Vulkan>) -> Result<(), XrError> {
+    /// Attaches the set to a (new) session and creates the aim spaces (and the right-hand
+    /// tracker where `hand_tracking` is enabled).
+    pub fn attach(
+        &mut self,
+        session: &xr::Session<xr::Vulkan>,
+        hand_tracking: bool,
+    ) -> Result<(), XrError> {
+        self.hand = None;
+        if hand_tracking {
+            match session.create_hand_tracker(xr::Hand::RIGHT) {
+                Ok(t) => self.hand = Some(t),
+                Err(result) => tracing::warn!(%result, "no hand tracker"),
+            }
+        }
         session
             .attach_action_sets(&[&self.set])
             .call("xrAttachSessionActionSets")?;
@@ -190,9 +207,10 @@ impl Actions {
         Ok(())
     }
 
-    /// Syncs and reads both hands at `time`, poses in `space`.
+    /// Syncs and reads both hands at `time`, poses in `space`; a tracked right hand stands in
+    /// for an untracked right controller (palm aim, pinch trigger).
     pub fn read(
-        &self,
+        &mut self,
         session: &xr::Session<xr::Vulkan>,
         space: &xr::Space,
         time: xr::Time,
@@ -237,6 +255,15 @@ impl Actions {
             hand.primary = b(&self.primary)?;
             hand.secondary = b(&self.secondary)?;
             hand.menu = b(&self.menu)?;
+        }
+        if hands[1].aim_stage.is_none()
+            && let Some(tracker) = &self.hand
+            && let Ok(Some(joints)) = space.locate_hand_joints(tracker, time)
+            && let Some((aim, pinch)) = crate::hands::hand_aim(&joints, self.pinching)
+        {
+            self.pinching = pinch;
+            hands[1].aim_stage = Some(aim);
+            hands[1].trigger = if pinch { 1.0 } else { 0.0 };
         }
         Ok(ControllerInput {
             left: hands[0],

@@ -16,6 +16,7 @@ pub mod error;
 pub mod fb_scene;
 pub mod frames;
 pub mod gpu;
+pub mod hands;
 pub mod input;
 pub mod interaction;
 mod language;
