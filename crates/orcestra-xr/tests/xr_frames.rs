@@ -4,24 +4,15 @@
 
 mod common;
 
-use orcestra_xr::{FrameEvent, Mode, XrApp, XrOptions, surfaces::VirtualFloor};
+use orcestra_xr::{FrameEvent, XrApp, surfaces::VirtualFloor};
 
 #[test]
 fn the_default_scene_is_drawn_for_both_eyes_on_a_real_runtime() {
     if common::setup_runtime(false).is_none() {
         return;
     }
-    let mut app = XrApp::new(XrOptions {
-        scene: orcestra_plan::default_scene(),
-        scene_dir: None,
-        mode: Mode::Vr,
-        gateway: None,
-        api_layers: Vec::new(),
-        surfaces: Box::new(VirtualFloor),
-        fast_playback: true,
-        episodes_dir: None,
-    })
-    .expect("an XR app on Monado");
+    let mut app =
+        XrApp::new(common::options(Box::new(VirtualFloor), None)).expect("an XR app on Monado");
     let mut rendered = 0;
     for _ in 0..5000 {
         if rendered == 125 {

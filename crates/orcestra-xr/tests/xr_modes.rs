@@ -9,7 +9,7 @@ mod common;
 use orcestra_operator::OperatorStep;
 use orcestra_xr::mode::MrMethod;
 use orcestra_xr::surfaces::{DetectedSurfaces, ScriptedSurfaces, plane_to_surface};
-use orcestra_xr::{FrameEvent, Mode, XrApp, XrOptions};
+use orcestra_xr::{FrameEvent, Mode, XrApp};
 
 fn frames(app: &mut XrApp, n: usize) {
     for _ in 0..n {
@@ -37,13 +37,8 @@ fn vr_and_mr_switch_at_run_time_with_the_passthrough_layer() {
     if common::setup_runtime(false).is_none() {
         return;
     }
-    let mut app = XrApp::new(XrOptions {
-        scene: orcestra_plan::default_scene(),
-        scene_dir: None,
-        mode: Mode::Vr,
-        gateway: None,
-        api_layers: Vec::new(),
-        surfaces: Box::new(ScriptedSurfaces::new(DetectedSurfaces {
+    let mut app = XrApp::new(common::options(
+        Box::new(ScriptedSurfaces::new(DetectedSurfaces {
             tables: vec![plane_to_surface(
                 "desk",
                 &nalgebra::Isometry3::translation(-1.0, -1.2, 0.72),
@@ -52,9 +47,8 @@ fn vr_and_mr_switch_at_run_time_with_the_passthrough_layer() {
             )],
             floor_height: Some(0.0),
         })),
-        fast_playback: true,
-        episodes_dir: None,
-    })
+        None,
+    ))
     .expect("an XR app on Monado");
     frames(&mut app, 20);
     assert_eq!(app.mode().effective, Mode::Vr);

@@ -15,7 +15,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use orcestra_operator::{Operator, OperatorStep};
 use orcestra_panels::PanelKind;
 use orcestra_plan::{Episode, EpisodeWaypoints};
-use orcestra_xr::{FrameEvent, Mode, XrApp, XrOptions, surfaces::VirtualFloor};
+use orcestra_xr::{FrameEvent, XrApp, surfaces::VirtualFloor};
 
 const PORT: u16 = 4311;
 /// The desktop test's UR3 base and waypoints (tests/desktop_xvfb.rs).
@@ -148,17 +148,8 @@ fn scripted_controllers_place_teach_preview_confirm_execute_and_save() {
     }
     let dir = std::env::temp_dir().join(format!("orcestra-xr-remote-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let app = XrApp::new(XrOptions {
-        scene: orcestra_plan::default_scene(),
-        scene_dir: None,
-        mode: Mode::Vr,
-        gateway: None,
-        api_layers: Vec::new(),
-        surfaces: Box::new(VirtualFloor),
-        fast_playback: true,
-        episodes_dir: Some(dir.clone()),
-    })
-    .expect("an XR app on Monado's remote driver");
+    let app = XrApp::new(common::options(Box::new(VirtualFloor), Some(dir.clone())))
+        .expect("an XR app on Monado's remote driver");
     let remote = Remote::connect(PORT);
     let mut rig = Rig {
         app,

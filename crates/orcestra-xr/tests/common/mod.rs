@@ -96,3 +96,20 @@ pub fn setup_runtime_remote(port: u16) -> Option<()> {
     .unwrap();
     Some(())
 }
+
+/// The XR tests' app options: the default scene in VR, the twin at full speed.
+pub fn options(
+    surfaces: Box<dyn orcestra_xr::surfaces::SurfaceSource>,
+    episodes_dir: Option<PathBuf>,
+) -> orcestra_xr::XrOptions {
+    orcestra_xr::XrOptions {
+        scene: orcestra_plan::default_scene(),
+        scene_dir: None,
+        mode: orcestra_xr::Mode::Vr,
+        gateway: None,
+        api_layers: Vec::new(),
+        surfaces,
+        fast_playback: true,
+        episodes_dir,
+    }
+}
