@@ -358,6 +358,7 @@ fn run_case(scene: &Scene, case: &DemoCase, out: &std::path::Path) -> Result<Dem
                 .ok_or_else(|| bad_input(format!("the scene has no object `{label}`")))?;
             let p = object.world_grasp_point();
             Ok(WorldTcpTarget {
+                gripper: None,
                 position: [p.x + offset[0], p.y + offset[1], p.z + offset[2]],
                 orientation: None,
                 note: format!("above {label}"),

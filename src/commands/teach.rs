@@ -90,6 +90,8 @@ pub fn load_scene(path: Option<&PathBuf>) -> Result<Scene, Failure> {
 fn teach_robot(scene: &mut Scene, model: &RobotModel, id: Option<&str>) -> Result<String, Failure> {
     let add = |scene: &mut Scene, id: &str| {
         scene.robots.push(PlacedRobot {
+            holding: None,
+            tool: None,
             id: id.to_owned(),
             model: model.clone(),
             world_from_base: nalgebra::Isometry3::identity(),
@@ -132,6 +134,7 @@ fn taught_motion(model: &RobotModel, waypoints: &str) -> Result<PlanMotion, Fail
                 .map_err(|e| bad_input(format!("{e:#}")))?
                 .into_iter()
                 .map(|position| WorldTcpTarget {
+                    gripper: None,
                     position,
                     orientation: None,
                     note: "taught".into(),

@@ -90,6 +90,7 @@ fn r4(x: f64) -> f64 {
 
 fn metric(p: [f64; 3]) -> ProposedWaypoint {
     ProposedWaypoint {
+        gripper: None,
         target: WaypointTarget::Metric([r4(p[0]), r4(p[1]), r4(p[2])]),
         offset: None,
     }
@@ -132,7 +133,11 @@ impl Builder<'_> {
             return;
         }
         let target = self.reg.target_of(self.scene, object);
-        self.waypoints.push(ProposedWaypoint { target, offset });
+        self.waypoints.push(ProposedWaypoint {
+            gripper: None,
+            target,
+            offset,
+        });
     }
 
     /// The surface a phrase means, for a robot going there.

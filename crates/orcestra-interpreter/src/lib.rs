@@ -264,6 +264,8 @@ pub fn interpret_detailed(
         match built.intent.action {
             IntentAction::MoveTo => "move to",
             IntentAction::Relocate => "relocate",
+            IntentAction::Pick => "pick",
+            IntentAction::Place => "place",
             IntentAction::DriveTo => "drive to",
             IntentAction::Reach => "reach",
             IntentAction::Unknown => "unknown",

@@ -363,6 +363,8 @@ impl Operator {
         let surface = surface.map(str::to_owned);
         // A base or humanoid stands on its wheels or feet, not on its base frame.
         let ghost = PlacedRobot {
+            holding: None,
+            tool: None,
             id: String::new(),
             model: model.clone(),
             world_from_base: orcestra_plan::planar_pose(x, y, z, yaw),
@@ -406,6 +408,8 @@ impl Operator {
                     .find(|id| self.scene.robot(id).is_none())
                     .unwrap_or_else(|| key.to_owned());
                 self.scene.robots.push(PlacedRobot {
+                    holding: None,
+                    tool: None,
                     id: id.clone(),
                     model: p.model.clone(),
                     world_from_base: p.world_from_base(),

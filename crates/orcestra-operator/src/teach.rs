@@ -34,6 +34,7 @@ fn plan_for(robot: &PlacedRobot, points: &[Point3<f64>]) -> MetricPlan {
             world_tcp_targets: points
                 .iter()
                 .map(|p| WorldTcpTarget {
+                    gripper: None,
                     position: [p.x, p.y, p.z],
                     orientation: None,
                     note: "taught".into(),

@@ -402,6 +402,7 @@ mod tests {
 
     fn traj(values: &[[f64; 2]]) -> JointTrajectory {
         JointTrajectory {
+            gripper_events: Vec::new(),
             joint_names: vec!["a".into(), "b".into()],
             points: values
                 .iter()

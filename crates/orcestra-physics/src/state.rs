@@ -174,6 +174,8 @@ impl TwinWorld {
             self.robot_joint_positions(r)
         };
         Ok(PlacedRobot {
+            holding: None,
+            tool: None,
             id: robot.id.clone(),
             model: robot.model.clone(),
             world_from_base,

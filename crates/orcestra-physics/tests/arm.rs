@@ -237,6 +237,7 @@ fn ur3_names() -> Vec<String> {
 
 fn points(rows: &[(f64, [f64; 6])]) -> JointTrajectory {
     JointTrajectory {
+        gripper_events: Vec::new(),
         joint_names: ur3_names(),
         points: rows
             .iter()

@@ -39,6 +39,7 @@ pub fn plan_from_episode(
                 .map(|(i, w)| {
                     let p = world_from_base * Point3::from(w.position);
                     WorldTcpTarget {
+                        gripper: None,
                         position: [p.x, p.y, p.z],
                         orientation: w
                             .orientation
@@ -128,6 +129,7 @@ pub fn episode_from_plan(
                 .map(|t| {
                     let p = base_from_world * Point3::from(t.position);
                     TcpWaypoint {
+                        gripper: None,
                         position: [p.x, p.y, p.z],
                         orientation: t
                             .orientation
@@ -167,6 +169,7 @@ pub fn episode_from_plan(
         q0
     };
     Episode {
+        tool: None,
         schema_version: Episode::SCHEMA_VERSION,
         name: name.to_owned(),
         robot_id: robot.id.clone(),
@@ -285,6 +288,8 @@ mod tests {
 
     fn ur3_at(x: f64, y: f64, yaw: f64) -> PlacedRobot {
         PlacedRobot {
+            holding: None,
+            tool: None,
             id: "ur3".into(),
             model: RobotModel::Ur3,
             world_from_base: planar_pose(x, y, 0.75, yaw),
@@ -302,6 +307,7 @@ mod tests {
             source: PlanSource::Manual,
             motion: PlanMotion::ArmTcpPath {
                 world_tcp_targets: vec![WorldTcpTarget {
+                    gripper: None,
                     position: [0.3, 0.1, 0.9],
                     orientation: Some([q.i, q.j, q.k, q.w]),
                     note: String::new(),

@@ -137,6 +137,7 @@ impl Pipeline {
             source: orcestra_plan::PlanSource::Manual,
             motion: orcestra_plan::PlanMotion::ArmTcpPath {
                 world_tcp_targets: vec![orcestra_plan::WorldTcpTarget {
+                    gripper: None,
                     position: [t.x, t.y, t.z],
                     orientation: Some([r.i, r.j, r.k, r.w]),
                     note: "joint move".into(),

@@ -125,6 +125,12 @@ pub fn metric_plan_from_response(
                 entry.hit = "metric".to_owned();
                 entry.world_point = Some(*p);
             }
+            WaypointTarget::Surface(_) | WaypointTarget::Relation(_) => {
+                entry.problem = Some(RejectionReason::NotGrounded {
+                    grounding_id: String::new(),
+                    detail: "GRASP-WIP".into(),
+                });
+            }
         }
         grounded.push(entry);
     }
@@ -147,6 +153,7 @@ pub fn metric_plan_from_response(
                 .iter()
                 .zip(&grounded)
                 .map(|(&position, g)| WorldTcpTarget {
+                    gripper: None,
                     position,
                     orientation: None,
                     note: match (&g.label, &g.grounding_id) {

@@ -174,6 +174,7 @@ fn taught_plans_for_every_embodiment_validate() {
         "kr600",
         PlanMotion::ArmTcpPath {
             world_tcp_targets: vec![WorldTcpTarget {
+                gripper: None,
                 position: [4.6, 0.3, 1.4],
                 orientation: None,
                 note: String::new(),
@@ -251,6 +252,7 @@ fn an_arm_episode_replays_through_its_q0_wherever_the_arm_stands_now() {
             world_tcp_targets: targets
                 .iter()
                 .map(|&position| WorldTcpTarget {
+                    gripper: None,
                     position,
                     orientation: None,
                     note: String::new(),

@@ -39,6 +39,7 @@ fn arm_plan(robot_id: &str, targets: &[[f64; 3]]) -> MetricPlan {
             world_tcp_targets: targets
                 .iter()
                 .map(|&position| WorldTcpTarget {
+                    gripper: None,
                     position,
                     orientation: None,
                     note: String::new(),
@@ -235,6 +236,7 @@ fn response(
             waypoints: targets
                 .into_iter()
                 .map(|target| ProposedWaypoint {
+                    gripper: None,
                     target,
                     offset: Some([0.0, 0.0, 0.05]),
                 })

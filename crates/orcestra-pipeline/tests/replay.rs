@@ -17,6 +17,7 @@ fn tcp_targets(points: &[[f64; 3]]) -> PlanMotion {
         world_tcp_targets: points
             .iter()
             .map(|&position| WorldTcpTarget {
+                gripper: None,
                 position,
                 orientation: None,
                 note: "taught".into(),

@@ -40,6 +40,8 @@ fn scene() -> Scene {
         schema_version: Scene::SCHEMA_VERSION,
         name: "vendor ur3 on a table".into(),
         robots: vec![PlacedRobot {
+            holding: None,
+            tool: None,
             id: "ur3".into(),
             model: vendor_model(),
             world_from_base: planar_pose(TABLE_EDGE_X_M - 0.25, 0.0, TABLE_TOP_M, 0.0),
@@ -72,6 +74,7 @@ fn tcp_plan(targets: &[[f64; 3]]) -> MetricPlan {
             world_tcp_targets: targets
                 .iter()
                 .map(|&position| WorldTcpTarget {
+                    gripper: None,
                     position,
                     orientation: None,
                     note: String::new(),

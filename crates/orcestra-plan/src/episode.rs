@@ -41,11 +41,15 @@ pub struct Episode {
     /// space target to target (version 2; version-1 files are Cartesian).
     #[serde(default, skip_serializing_if = "crate::ArmPath::is_cartesian")]
     pub arm_path: crate::ArmPath,
+    /// The tool on the flange when it was recorded (version 3): waypoints are the tool's
+    /// centre point, so a replay needs the same tool.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool: Option<crate::ToolModel>,
 }
 
 impl Episode {
     /// Current format version.
-    pub const SCHEMA_VERSION: u32 = 2;
+    pub const SCHEMA_VERSION: u32 = 3;
 
     /// Number of waypoints.
     pub fn waypoint_count(&self) -> usize {
@@ -99,4 +103,7 @@ pub struct TcpWaypoint {
     /// target and is free (version 2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joints: Option<Vec<f64>>,
+    /// What the gripper does once the tool is here (version 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gripper: Option<crate::GripperAction>,
 }

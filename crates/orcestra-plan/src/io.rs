@@ -28,7 +28,8 @@ impl Document for crate::Episode {
     const KIND: &'static str = "episode";
     const VERSION: u32 = crate::Episode::SCHEMA_VERSION;
     /// Version 1 had no recorded path kind or target configurations: it replays as a
-    /// Cartesian path, every orientation and branch chosen anew.
+    /// Cartesian path, every orientation and branch chosen anew. Versions 1 and 2 had no
+    /// tool and no gripper actions: they load as tool-less episodes.
     const OLDEST_VERSION: u32 = 1;
     fn migrate(mut self) -> Self {
         self.schema_version = Self::VERSION;

@@ -17,6 +17,7 @@ pub mod robot;
 pub mod scene;
 pub mod schema;
 pub mod script;
+pub mod tool;
 pub mod trajectory;
 pub mod validation;
 pub mod vlm;
@@ -32,6 +33,9 @@ pub use scene::{
     PinholeIntrinsics, PlacedRobot, Scene, SceneError, SceneProblem, SupportSurface,
 };
 pub use script::{OperatorScript, OperatorStep};
+pub use tool::{
+    DEFAULT_RELATION_GAP_M, GripperAction, GripperEvent, RelationTarget, SpatialRelation, ToolModel,
+};
 pub use trajectory::{BaseRoute, JointTrajectory, JointTrajectoryPoint};
 pub use validation::{Condition, ConditionResult, RejectionReason, ValidationReport};
 pub use vlm::{

@@ -168,9 +168,11 @@ pub struct WorldTcpTarget {
     /// the arm's joint order; used when it reaches the target and is free.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joints: Option<Vec<f64>>,
+    /// What the gripper does once the tool is here (grasp or release), if anything.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gripper: Option<crate::GripperAction>,
 }
 
-/// Where a plan came from.
 impl WorldTcpTarget {
     /// A position-only target with no note and no recorded configuration.
     pub fn at(position: [f64; 3]) -> Self {
@@ -179,10 +181,12 @@ impl WorldTcpTarget {
             orientation: None,
             note: String::new(),
             joints: None,
+            gripper: None,
         }
     }
 }
 
+/// Where a plan came from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PlanSource {

@@ -360,6 +360,12 @@ pub struct PlacedRobot {
     /// default configuration; the mobile base's wheels are not tracked).
     #[serde(default)]
     pub joint_positions: Vec<f64>,
+    /// The tool on an arm's flange: none, or a catalogue gripper (arms only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool: Option<crate::ToolModel>,
+    /// Label of the object the tool holds (after a pick), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub holding: Option<String>,
 }
 
 /// An object the operator or the VLM can refer to by label, alias or colour.

@@ -25,6 +25,9 @@ pub struct JointTrajectory {
     pub joint_names: Vec<String>,
     /// Samples in increasing `time_from_start`.
     pub points: Vec<JointTrajectoryPoint>,
+    /// Gripper actions at their times (the arm holds still through each one's dwell).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gripper_events: Vec<crate::GripperEvent>,
 }
 
 impl JointTrajectory {

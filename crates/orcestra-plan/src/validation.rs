@@ -252,6 +252,72 @@ pub enum RejectionReason {
         /// What blocks the straight segment (`link` on `with`), when known.
         blocked_by: String,
     },
+    /// The plan grasps or releases but the arm carries no gripper (or not one that can).
+    NoGripper {
+        /// The robot.
+        robot_id: String,
+        /// Why (`no tool mounted`, `the G1's hands are not modelled for grasping`).
+        detail: String,
+    },
+    /// The object is wider than the gripper's stroke (or too small for the vacuum plate's
+    /// seal) across every grasp the planner tried.
+    ObjectTooWide {
+        /// The object.
+        label: String,
+        /// Its narrowest graspable width, m.
+        width_m: f64,
+        /// The gripper's stroke, m.
+        stroke_m: f64,
+    },
+    /// The object is heavier than the arm can carry with its tool.
+    ObjectTooHeavy {
+        /// The object.
+        label: String,
+        /// Its mass, kg.
+        mass_kg: f64,
+        /// The arm's payload minus the tool's mass (or the vacuum's holding capacity), kg.
+        capacity_kg: f64,
+    },
+    /// No grasp of this object's shape with this tool (a ball under a vacuum plate, an
+    /// object with no mass or fixed in the scene).
+    NoGrasp {
+        /// The object.
+        label: String,
+        /// Why.
+        detail: String,
+    },
+    /// Gripper actions out of order: a release without a grasp, a grasp while holding.
+    GripperSequence {
+        /// Waypoint index.
+        index: usize,
+        /// What is wrong.
+        detail: String,
+    },
+    /// The placement is not supported: in the air, off the surface's edge, on a ball.
+    PlacementUnsupported {
+        /// The object placed.
+        label: String,
+        /// Where its centre would be, world m.
+        position: [f64; 3],
+        /// Why.
+        detail: String,
+    },
+    /// The placement would intersect another object.
+    PlacementBlocked {
+        /// The object placed.
+        label: String,
+        /// What is in the way.
+        blocked_by: String,
+    },
+    /// The carried object would hit something between grasp and release.
+    CarriedObjectCollision {
+        /// The object carried.
+        label: String,
+        /// Trajectory sample index.
+        sample: usize,
+        /// What it would hit.
+        with: String,
+    },
     /// The plan asks for contact (α = true).
     ContactRequested,
     /// Not evaluated because an earlier condition makes it undecidable (e.g. no robot).
@@ -472,6 +538,51 @@ impl std::fmt::Display for RejectionReason {
                 f,
                 "the planner ran out of its {budget_ms} ms budget before finding a path to waypoint {} (the direct move is blocked by {blocked_by})",
                 index + 1
+            ),
+            R::NoGripper { robot_id, detail } => {
+                write!(f, "`{robot_id}` cannot grasp: {detail}")
+            }
+            R::ObjectTooWide {
+                label,
+                width_m,
+                stroke_m,
+            } => write!(
+                f,
+                "`{label}` is {:.0} mm across at its narrowest grasp, more than the gripper's {:.0} mm stroke",
+                width_m * 1000.0,
+                stroke_m * 1000.0
+            ),
+            R::ObjectTooHeavy {
+                label,
+                mass_kg,
+                capacity_kg,
+            } => write!(
+                f,
+                "`{label}` weighs {mass_kg} kg, more than the {capacity_kg:.2} kg the arm can carry with its tool"
+            ),
+            R::NoGrasp { label, detail } => write!(f, "no grasp of `{label}`: {detail}"),
+            R::GripperSequence { index, detail } => {
+                write!(f, "waypoint {}: {detail}", index + 1)
+            }
+            R::PlacementUnsupported {
+                label,
+                position,
+                detail,
+            } => write!(
+                f,
+                "`{label}` cannot be put down at ({:.3}, {:.3}, {:.3}): {detail}",
+                position[0], position[1], position[2]
+            ),
+            R::PlacementBlocked { label, blocked_by } => {
+                write!(f, "`{label}` would be put down inside `{blocked_by}`")
+            }
+            R::CarriedObjectCollision {
+                label,
+                sample,
+                with,
+            } => write!(
+                f,
+                "the carried `{label}` would hit `{with}` (trajectory sample {sample})"
             ),
             R::ContactRequested => write!(f, "the plan asks for contact (α), which is refused"),
             R::Skipped { because } => write!(f, "not checked: {because}"),

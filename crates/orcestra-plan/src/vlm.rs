@@ -53,8 +53,12 @@ pub struct Intent {
 pub enum IntentAction {
     /// Move an arm's tool through one or more targets.
     MoveTo,
-    /// Carry an object from one place to another (approach, lift, place).
+    /// Carry an object from one place to another: grasp it, carry it, put it down.
     Relocate,
+    /// Grasp an object and lift it (the arm then holds it).
+    Pick,
+    /// Put down the object an arm holds.
+    Place,
     /// Drive a mobile base to a target.
     DriveTo,
     /// Raise a humanoid's hand to a target.
@@ -151,6 +155,10 @@ pub struct ProposedWaypoint {
     /// 10 cm above an object).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset: Option<[f64; 3]>,
+    /// What the gripper does here: `grasp` the object this waypoint points at, or
+    /// `release` what it holds (the target is then where the object is put down).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gripper: Option<crate::GripperAction>,
 }
 
 /// What a proposed waypoint points at.
@@ -163,6 +171,11 @@ pub enum WaypointTarget {
     Object(String),
     /// Metric world coordinates `[x, y, z]`, m.
     Metric([f64; 3]),
+    /// A support surface by id (`table_b`): a release there puts the object down on a
+    /// free spot of it.
+    Surface(String),
+    /// A placement relative to another object ("left of the cup", "on the black box").
+    Relation(crate::RelationTarget),
 }
 
 /// `D`: diagnostics of how the response came to be.

@@ -6,6 +6,7 @@ use orcestra_plan::*;
 
 fn sample_episode() -> Episode {
     Episode {
+        tool: None,
         schema_version: Episode::SCHEMA_VERSION,
         name: "pick".into(),
         robot_id: "ur3_1".into(),
@@ -18,11 +19,13 @@ fn sample_episode() -> Episode {
         q0: vec![0.0, -1.57, 1.57, -1.57, -1.57, 0.0],
         waypoints: EpisodeWaypoints::Tcp(vec![
             TcpWaypoint {
+                gripper: None,
                 position: [0.3, 0.1, 0.2],
                 orientation: None,
                 joints: None,
             },
             TcpWaypoint {
+                gripper: None,
                 position: [0.25, -0.1, 0.3],
                 orientation: Some([0.0, 0.0, 0.0, 1.0]),
                 joints: None,
@@ -198,6 +201,7 @@ fn report_is_valid_only_when_every_condition_passes() {
 fn floats_round_trip_exactly() {
     let mut episode = sample_episode();
     episode.waypoints = EpisodeWaypoints::Tcp(vec![TcpWaypoint {
+        gripper: None,
         position: [1.9000000000000004, 0.1 + 0.2, -2.2250738585072014e-308],
         orientation: None,
         joints: None,

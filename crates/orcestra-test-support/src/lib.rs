@@ -47,6 +47,8 @@ pub fn single_robot_scene(
 ) -> Scene {
     let mut scene = Scene::empty("test", [10.0, 10.0]);
     scene.robots.push(PlacedRobot {
+        holding: None,
+        tool: None,
         id: "robot".into(),
         model,
         world_from_base,

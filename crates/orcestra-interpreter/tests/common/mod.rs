@@ -66,6 +66,8 @@ pub fn waypoint_labels(r: &VlmResponse) -> Vec<String> {
                 .map_or_else(|| format!("missing {id}"), |g| g.label.clone()),
             WaypointTarget::Object(l) => l.clone(),
             WaypointTarget::Metric(_) => "metric".to_owned(),
+            WaypointTarget::Surface(id) => format!("surface:{id}"),
+            WaypointTarget::Relation(r) => format!("{}:{}", r.relation.name(), r.reference),
         })
         .collect()
 }

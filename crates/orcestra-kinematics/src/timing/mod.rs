@@ -389,6 +389,7 @@ fn build_trajectory(joint_names: &[String], path: &JointPath, dt: &[f64]) -> Joi
         }
     }
     JointTrajectory {
+        gripper_events: Vec::new(),
         joint_names: joint_names.to_vec(),
         points,
     }

@@ -291,6 +291,7 @@ pub fn motion(
         .collect();
     let limits = description.movable_joint_limits();
     let mut trajectory = JointTrajectory {
+        gripper_events: Vec::new(),
         joint_names: names.clone(),
         points: Vec::new(),
     };

@@ -119,6 +119,7 @@ fn arm_plan(judge: &mut Judge) -> MetricPlan {
             _ => b + Vector3::new(rng.sym(1.1), rng.sym(1.1), rng.uniform(-0.4, 1.0)) * scale,
         };
         targets.push(WorldTcpTarget {
+            gripper: None,
             position: [p.x, p.y, p.z],
             orientation: None,
             note: String::new(),
