@@ -106,6 +106,15 @@ impl Chain {
         &self.tip_link
     }
 
+    /// The chain extended by a fixed frame past its tip: `tip_from_new_tip` (a tool centre
+    /// point on the flange), named `new_tip`. FK, the Jacobian and every solver then work on
+    /// the new tip.
+    pub fn with_tip_offset(mut self, tip_from_new_tip: &Isometry3<f64>, new_tip: &str) -> Chain {
+        self.last_from_tip *= tip_from_new_tip;
+        self.tip_link = new_tip.to_owned();
+        self
+    }
+
     /// Whether movable joint `i` rotates (revolute or continuous) rather than slides.
     pub(crate) fn is_revolute(&self, i: usize) -> bool {
         self.motions[i] == Motion::Revolute

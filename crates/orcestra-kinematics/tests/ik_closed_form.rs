@@ -256,3 +256,44 @@ fn closed_form_reports_unreachable_and_limit_failures() {
         other => panic!("expected an error, got {other:?}"),
     }
 }
+
+/// With a gripper on the flange the closed forms still fit (the tool is a fixed tip
+/// offset) and every solution puts the tool centre point, not the flange, on the target.
+#[test]
+fn closed_forms_solve_for_the_tool_centre_point_of_a_mounted_tool() {
+    use orcestra_plan::ToolModel;
+    use orcestra_robot_model::LoadedTool;
+    for (model, tool) in [
+        (RobotModel::Ur3, ToolModel::ParallelGripper85),
+        (RobotModel::Kr600Fortec, ToolModel::VacuumPlate600),
+    ] {
+        let desc = orcestra_robot_model::builtin_description(&model)
+            .unwrap()
+            .unwrap();
+        let tool = LoadedTool::load(tool).unwrap();
+        let flange = ArmKinematics::from_description(&model, &desc).unwrap();
+        let arm =
+            ArmKinematics::from_description_with_tool(&model, &desc, &tool.flange_from_tcp, "tcp")
+                .unwrap();
+        assert!(
+            arm.has_closed_form(),
+            "{model}: the closed form fits with the tool"
+        );
+        assert_eq!(arm.chain().tip_link(), "tcp");
+        let seed = orcestra_robot_model::catalogue::home_configuration(&model).to_vec();
+        let mut q = seed.clone();
+        q[1] += 0.2;
+        q[2] -= 0.3;
+        q[4] += 0.25;
+        let target = arm.chain().fk(&q);
+        // The TCP lies the tool's offset past the flange.
+        let (p, r) = pose_error(&(flange.chain().fk(&q) * tool.flange_from_tcp), &target);
+        assert!(p < 1e-12 && r < 1e-12, "{model}: tcp = flange · offset");
+        let solution = arm
+            .solve(&IkTarget::Pose(target), &seed, &IkOptions::default())
+            .unwrap();
+        let (p, r) = pose_error(&arm.chain().fk(&solution), &target);
+        assert!(p < 1e-7 && r < 1e-7, "{model}: {p} m, {r} rad");
+        assert!(!arm.branch_solutions(&target, &seed).is_empty());
+    }
+}

@@ -84,6 +84,16 @@ pub enum ModelError {
     /// A model that is neither a built-in nor a custom URDF the registry can read.
     #[error("unknown robot model `{0}`")]
     UnknownModel(String),
+    /// A tool on a robot that cannot carry it (not an arm, or heavier than its payload).
+    #[error("tool `{tool}` cannot be mounted on `{model}`: {detail}")]
+    ToolUnsupported {
+        /// The tool.
+        tool: String,
+        /// The robot model.
+        model: String,
+        /// Why.
+        detail: String,
+    },
     /// A joint name that the description does not have.
     #[error("unknown joint `{0}`")]
     UnknownJoint(String),

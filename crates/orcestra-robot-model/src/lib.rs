@@ -17,6 +17,7 @@ mod load;
 pub mod mesh;
 mod package_path;
 mod registry;
+pub mod tool;
 mod tree;
 
 pub use catalogue::{ModelInfo, NominalBody, builtin_description, model_info, nominal_body};
@@ -26,6 +27,9 @@ pub use load::{load_urdf_file, parse_urdf_str};
 pub use mesh::{MeshData, MeshError, MeshPart, load_mesh};
 pub use package_path::PackagePath;
 pub use registry::{LoadedModel, ModelRegistry, OffSurface, SURFACE_TOLERANCE_M};
+pub use tool::{
+    LoadedTool, ParallelJaw, ToolKind, VacuumPlate, carry_capacity_kg, check_tool_fits, tool_urdf,
+};
 pub use tree::{
     Geometry, Inertial, Joint, JointId, JointKind, JointLimits, LeftOutReason, Link, LinkId,
     ModelWarning, Rgba, RobotDescription, Shape,

@@ -13,10 +13,11 @@ use std::sync::{Arc, Mutex, OnceLock};
 use std::time::SystemTime;
 
 use nalgebra::Isometry3;
-use orcestra_plan::{Embodiment, PlacedRobot, RobotModel, Scene};
+use orcestra_plan::{Embodiment, PlacedRobot, RobotModel, Scene, ToolModel};
 
 use crate::catalogue::{home_configuration, model_info};
 use crate::collision::CollisionModel;
+use crate::tool::LoadedTool;
 use crate::{LinkId, ModelError, PackagePath, RobotDescription, load_urdf_file, parse_urdf_str};
 
 /// Largest gap or overlap between a robot's lowest collision point and the support it
@@ -221,6 +222,7 @@ enum Key {
 pub struct ModelRegistry {
     packages: PackagePath,
     cache: Mutex<HashMap<Key, Arc<LoadedModel>>>,
+    tools: Mutex<HashMap<ToolModel, Arc<LoadedTool>>>,
 }
 
 impl ModelRegistry {
@@ -229,6 +231,7 @@ impl ModelRegistry {
         ModelRegistry {
             packages,
             cache: Mutex::default(),
+            tools: Mutex::default(),
         }
     }
 
@@ -242,6 +245,29 @@ impl ModelRegistry {
     /// The `package://` search path.
     pub fn packages(&self) -> &PackagePath {
         &self.packages
+    }
+
+    /// A catalogue tool, loaded on first use and shared.
+    pub fn tool(&self, tool: ToolModel) -> Result<Arc<LoadedTool>, ModelError> {
+        if let Some(hit) = self.tools.lock().ok().and_then(|c| c.get(&tool).cloned()) {
+            return Ok(hit);
+        }
+        let loaded = Arc::new(LoadedTool::load(tool)?);
+        if let Ok(mut c) = self.tools.lock() {
+            c.insert(tool, loaded.clone());
+        }
+        Ok(loaded)
+    }
+
+    /// The tool a placed robot carries, checked against its model (arms only, within the
+    /// payload); `None` when it carries none.
+    pub fn tool_of(&self, robot: &PlacedRobot) -> Result<Option<Arc<LoadedTool>>, ModelError> {
+        let Some(tool) = robot.tool else {
+            return Ok(None);
+        };
+        let loaded = self.tool(tool)?;
+        crate::tool::check_tool_fits(&robot.model, &loaded)?;
+        Ok(Some(loaded))
     }
 
     /// The model, loaded on first use; a relative custom URDF path resolves against

@@ -282,6 +282,25 @@ impl ArmKinematics {
             (None, _) => return Err(KinematicsError::NotAnArm(model.to_string())),
         };
         let chain = Chain::from_description(desc, &base, &tip)?;
+        Ok(Self::fitted(model, chain))
+    }
+
+    /// The arm of `model` described by `desc` with a tool on its tool link: every pose,
+    /// target and solution is the tool centre point's, `flange_from_tcp` past the tool
+    /// link (the closed forms absorb it as a fixed tip offset).
+    pub fn from_description_with_tool(
+        model: &RobotModel,
+        desc: &RobotDescription,
+        flange_from_tcp: &Isometry3<f64>,
+        tcp_name: &str,
+    ) -> Result<ArmKinematics, KinematicsError> {
+        let arm = Self::from_description(model, desc)?;
+        let chain = arm.chain.with_tip_offset(flange_from_tcp, tcp_name);
+        Ok(Self::fitted(model, chain))
+    }
+
+    /// A chain with the closed form of `model` fitted to it, when it has one.
+    fn fitted(model: &RobotModel, chain: Chain) -> ArmKinematics {
         let closed_form = match model {
             RobotModel::Ur3 => ClosedForm::ur3(&chain),
             RobotModel::Kr600Fortec => ClosedForm::kr600(&chain),
@@ -289,7 +308,7 @@ impl ArmKinematics {
         };
         let mut arm = Self::from_chain(chain);
         arm.closed_form = closed_form;
-        Ok(arm)
+        arm
     }
 
     /// Any chain, numeric and CCD solvers only (custom URDFs, the G1's arms).
