@@ -23,6 +23,25 @@ pub fn default_scene() -> Scene {
         .clone()
 }
 
+/// The pick-and-place scene file's text (`assets/scenes/pick_place.json`): the default
+/// scene with a parallel gripper on the UR3, a vacuum plate on the KR 600, and two stands
+/// with a 12 kg crate in the KR 600's cell.
+pub const PICK_PLACE_SCENE_JSON: &str = include_str!("../../../assets/scenes/pick_place.json");
+
+/// The pick-and-place scene, parsed once and cloned (see [`PICK_PLACE_SCENE_JSON`]).
+pub fn pick_place_scene() -> Scene {
+    static SCENE: OnceLock<Scene> = OnceLock::new();
+    SCENE
+        .get_or_init(|| {
+            crate::io::from_json_str(
+                PICK_PLACE_SCENE_JSON,
+                "<embedded assets/scenes/pick_place.json>",
+            )
+            .unwrap_or_else(|e| panic!("the embedded pick-and-place scene does not load: {e}"))
+        })
+        .clone()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -36,5 +55,16 @@ mod tests {
         let path = std::path::Path::new("../../assets/scenes/default.json");
         let from_file = crate::io::load_scene(path).unwrap();
         assert_eq!(scene, from_file, "the embedded scene is the file's content");
+        let pick_place = pick_place_scene();
+        let path = std::path::Path::new("../../assets/scenes/pick_place.json");
+        assert_eq!(pick_place, crate::io::load_scene(path).unwrap());
+        assert!(
+            pick_place
+                .robots
+                .iter()
+                .filter(|r| r.tool.is_some())
+                .count()
+                == 2
+        );
     }
 }

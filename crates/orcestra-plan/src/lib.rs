@@ -22,7 +22,7 @@ pub mod trajectory;
 pub mod validation;
 pub mod vlm;
 
-pub use default_scene::default_scene;
+pub use default_scene::{default_scene, pick_place_scene};
 pub use episode::{Episode, EpisodeWaypoints, TcpWaypoint};
 pub use io::{Document, DocumentError};
 pub use plan::{ArmPath, MetricPlan, PlanMotion, PlanSource, WorldTcpTarget};
