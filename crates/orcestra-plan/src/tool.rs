@@ -11,9 +11,11 @@ use serde::{Deserialize, Serialize};
 pub enum ToolModel {
     /// Parallel-jaw gripper of the Robotiq 2F-85 class: 85 mm stroke, force-limited jaws.
     /// For the UR3 (and any arm whose payload carries its 0.9 kg).
+    #[serde(rename = "parallel_gripper_85")]
     ParallelGripper85,
     /// Vacuum plate for heavy arms (the KR 600): a 0.4 m × 0.4 m foam-sealed plate with
     /// vacuum cups, for boxes, crates, sheets and drums with a flat top; no stroke limit.
+    #[serde(rename = "vacuum_plate_600")]
     VacuumPlate600,
 }
 
@@ -146,3 +148,17 @@ pub struct RelationTarget {
 
 /// Default clear gap of a relation placement, m.
 pub const DEFAULT_RELATION_GAP_M: f64 = 0.05;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tool_keys_are_their_json_names() {
+        for tool in ToolModel::BUILTIN {
+            let json = serde_json::to_string(&tool).unwrap();
+            assert_eq!(json, format!("\"{}\"", tool.key()));
+            assert_eq!(ToolModel::from_key(tool.key()), Some(tool));
+        }
+    }
+}
