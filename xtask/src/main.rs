@@ -292,6 +292,7 @@ const APK_CRATES: &[&str] = &[
     "orcestra-kinematics",
     "orcestra-physics",
     "orcestra-grounding",
+    "orcestra-grasp",
     "orcestra-interpreter",
     "orcestra-pipeline",
     "orcestra-render",

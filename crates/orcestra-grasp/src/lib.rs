@@ -1,0 +1,1 @@
+//! Grasp planning from a grounding (work in progress).
