@@ -26,15 +26,21 @@
 //! the object projects into the camera view; otherwise they name the object by label and it
 //! gets no grounding (validation grounds labelled objects from the scene).
 
+mod gripper;
+mod placement;
+
 use nalgebra::Point3;
 use orcestra_plan::{
     Embodiment, Grounding, Hand, Intent, IntentAction, PlanKind, PlanProposal, ProposedWaypoint,
-    Scene, WaypointTarget,
+    Scene, SpatialRelation, ToolModel, WaypointTarget,
 };
+
+pub use gripper::MAX_RELATION_GAP_M;
+use gripper::{Relocated, relation_words};
 
 use crate::geometry::{self, Footprint, Obstacle, Support};
 use crate::objects::Scope;
-use crate::parse::{Phrase, SurfaceRef};
+use crate::parse::{Phrase, RobotRef, SurfaceRef};
 use crate::references::{Registry, object_scope, surfaces_list, target_points};
 use crate::robots::{self, Body, planar_distance};
 use crate::specs::{Command, Family, Spec, Target};
@@ -78,6 +84,10 @@ struct Builder<'a> {
     carried_to: Vec<(usize, [f64; 3], Option<usize>)>,
     placed: Vec<Obstacle>,
     cursor: [f64; 2],
+    /// The robot's tool (scene `tool`): with one, relocations grasp and release.
+    tool: Option<ToolModel>,
+    /// Whether the frame of spatial relations has been noted.
+    frame_noted: bool,
 }
 
 /// Ranking of a candidate placement: not reachable, not free, distance to the base, table
@@ -193,7 +203,7 @@ impl Builder<'_> {
     fn visit(&mut self, t: &Target, contact: bool) -> Result<String, String> {
         let e = self.body.embodiment;
         match t {
-            Target::Object(p) => {
+            Target::Object(p) | Target::Relation(_, p, _) => {
                 let o = self.reference(p, &Scope::all(self.scene))?;
                 let label = self.scene.objects[o].label.clone();
                 match e {
@@ -276,109 +286,52 @@ impl Builder<'_> {
         self.at(o, Some(LIFT_OFFSET));
     }
 
-    fn relocate(&mut self, spec: &Spec, phrase: &Phrase) -> Result<String, String> {
-        let not_on = match spec.dest {
-            Some(Target::Surface(SurfaceRef::Placed(d), _)) => Some(d),
-            _ => None,
+    /// Carries an object to a destination: with a gripper, grasp and release waypoints
+    /// (the pipeline plans approach, lift and placement); without one, the tool's path over
+    /// the object and over the place point. `phrase` is `None` for the object the robot
+    /// holds (`put it down on table b`).
+    fn relocate(&mut self, spec: &Spec, phrase: Option<&Phrase>) -> Result<Relocated, String> {
+        let (o, held) = match phrase {
+            Some(p) => self.carried_object(spec, p)?,
+            None => (self.held_object()?, true),
         };
-        let o = self.reference_with(phrase, &object_scope(self.scene, spec, phrase)?, not_on)?;
-        let obj = &self.scene.objects[o];
-        let label = obj.label.clone();
-        let carried = self.carried_to.iter().rev().find(|c| c.0 == o).copied();
-        let support = match (&spec.source, geometry::support(self.scene, obj)) {
-            (Some((SurfaceRef::Placed(s), _)), _) => Some(*s),
-            (_, Support::Surface(s)) => Some(s),
-            _ => None,
-        };
-        // Where it stands now: where this plan put it, else its table in the scene.
-        let source = carried.map_or(support, |c| c.2);
-        // TCP height above the object's bottom while carrying, from the scene pose; an
-        // object modelled into its table counts from the table top.
-        let bottom = match geometry::support(self.scene, obj) {
-            Support::Surface(s) => geometry::aabb(obj).0.z.max(self.scene.surfaces[s].height),
-            _ => geometry::aabb(obj).0.z,
-        };
-        let carried_height = obj.world_grasp_point().z - bottom;
-        let radius = geometry::planar_radius(obj);
-        let from = source.map_or_else(String::new, |s| {
+        let c = self.carry_facts(spec, o);
+        if held && self.tool.is_none() {
+            return Err(format!(
+                "{} has no gripper (scene `tool`): it cannot hold or put down the {}",
+                self.body.id, c.label
+            ));
+        }
+        if let Some(tool) = self.tool {
+            return self.relocate_with_tool(tool, spec, &c, held);
+        }
+        let label = c.label.clone();
+        let from = c.source.map_or_else(String::new, |s| {
             format!(" from {}", self.scene.surfaces[s].id)
         });
         let (xy, z, to, on) = match spec.dest.as_ref() {
             None => return Err(format!("where should the {label} go?")),
-            Some(Target::Object(p)) => {
+            Some(Target::Relation(r, _, gap))
+                if !matches!(r, SpatialRelation::On | SpatialRelation::NextTo) || gap.is_some() =>
+            {
+                return Err(format!(
+                    "placing {} another object needs a gripper: {} has no gripper (scene `tool`); say 'on' or 'next to' an object, or name a table",
+                    relation_words(*r, *gap),
+                    self.body.id
+                ));
+            }
+            Some(Target::Object(p) | Target::Relation(_, p, _)) => {
                 let mut scope = Scope::all(self.scene);
                 scope.allowed[o] = false;
                 let d = self.reference(p, &scope)?;
                 let dest = &self.scene.objects[d];
-                let c = geometry::centre(dest);
-                let z = geometry::aabb(dest).1.z + carried_height + PLACE_CLEARANCE;
-                ([c.x, c.y], z, format!("onto {}", dest.label), None)
+                let c3 = geometry::centre(dest);
+                let z = geometry::aabb(dest).1.z + c.height + PLACE_CLEARANCE;
+                ([c3.x, c3.y], z, format!("onto {}", dest.label), None)
             }
             Some(Target::Surface(sref, text)) => {
-                let candidates: Vec<usize> = match sref {
-                    SurfaceRef::Placed(i) => vec![*i],
-                    SurfaceRef::Other | SurfaceRef::Unspecified | SurfaceRef::Any => {
-                        (0..self.scene.surfaces.len())
-                            .filter(|&i| Some(i) != source)
-                            .collect()
-                    }
-                    SurfaceRef::Floor => {
-                        return Err(format!(
-                            "placing on the floor is not supported; name a table: {}",
-                            surfaces_list(self.scene)
-                        ));
-                    }
-                    SurfaceRef::Unknown => {
-                        return Err(format!(
-                            "no table named '{text}'; surfaces: {}",
-                            surfaces_list(self.scene)
-                        ));
-                    }
-                };
-                if candidates.is_empty() {
-                    return Err(format!(
-                        "there is no other table to put the {label} on; surfaces: {}",
-                        surfaces_list(self.scene)
-                    ));
-                }
-                let mut best: Option<(SpotRank, geometry::Spot, f64)> = None;
-                for d in candidates {
-                    let z = self.scene.surfaces[d].height + carried_height + PLACE_CLEARANCE;
-                    let spot = self.spot(d, radius, z, Some(o));
-                    let p = Point3::new(spot.xy[0], spot.xy[1], z);
-                    let key = (
-                        u8::from(!spot.reachable),
-                        u8::from(!spot.free),
-                        planar_distance(&self.body.base, &p),
-                        d,
-                    );
-                    let better = best.as_ref().is_none_or(|(k, _, _)| {
-                        (key.0, key.1)
-                            .cmp(&(k.0, k.1))
-                            .then(key.2.total_cmp(&k.2))
-                            .then(key.3.cmp(&k.3))
-                            .is_lt()
-                    });
-                    if better {
-                        best = Some((key, spot, z));
-                    }
-                }
-                let Some(((_, _, _, d), spot, z)) = best else {
-                    return Err("no table to place on".to_owned());
-                };
-                self.spot_note(&spot, d, z);
-                if Some(d) == source {
-                    self.notes.push(format!(
-                        "{label} already stands on {}",
-                        self.scene.surfaces[d].id
-                    ));
-                }
-                (
-                    spot.xy,
-                    z,
-                    format!("to {}", self.scene.surfaces[d].id),
-                    Some(d),
-                )
+                let (xy, z, d) = self.best_table(sref, text, &c)?;
+                (xy, z, format!("to {}", self.scene.surfaces[d].id), Some(d))
             }
         };
         self.pick(o);
@@ -387,16 +340,47 @@ impl Builder<'_> {
         self.waypoints.push(metric([xy[0], xy[1], z]));
         self.moved.push(o);
         self.carried_to.push((o, [xy[0], xy[1], z], on));
-        self.placed.push((xy, radius));
-        Ok(format!("carry {label}{from} {to}"))
+        self.placed.push((xy, c.radius));
+        Ok(Relocated {
+            step: format!("carry {label}{from} {to}"),
+            placed_only: false,
+        })
     }
+}
+
+/// The robot phrases of a command, plus the robot that holds the object a place step puts
+/// down (`put it down on table b`: the robot whose `holding` it is).
+fn robot_refs(scene: &Scene, cmd: &Command) -> Result<Vec<(RobotRef, String)>, String> {
+    let mut refs = cmd.robots.clone();
+    let named = refs
+        .iter()
+        .any(|(r, _)| matches!(r, RobotRef::Placed(_) | RobotRef::Model(_)));
+    for spec in cmd.specs.iter().filter(|s| s.family == Family::Relocate) {
+        if let Some(r) = gripper::holder_for(scene, spec, named)?
+            && !refs.iter().any(|(x, _)| *x == RobotRef::Placed(r))
+        {
+            let robot = &scene.robots[r];
+            let text = format!(
+                "{}, which holds the {}",
+                robot.id,
+                robot.holding.as_deref().unwrap_or("object")
+            );
+            refs.push((RobotRef::Placed(r), text));
+        }
+    }
+    Ok(refs)
 }
 
 /// Builds `I`, `{g_j}` and `P_AI` for a command.
 pub(crate) fn build(scene: &Scene, cmd: &Command) -> Result<Built, String> {
     let need = cmd.need()?;
     let points = target_points(scene, cmd)?;
-    let (body, why) = robots::choose(scene, &cmd.robots, need, &points)?;
+    let refs = robot_refs(scene, cmd)?;
+    let grips = cmd
+        .specs
+        .iter()
+        .any(|s| matches!(s.family, Family::Relocate | Family::Pick));
+    let (body, why) = robots::choose(scene, &refs, need, &points, grips)?;
     let embodiment = body.embodiment;
     let robot = &scene.robots[body.index];
     let mut b = Builder {
@@ -411,6 +395,8 @@ pub(crate) fn build(scene: &Scene, cmd: &Command) -> Result<Built, String> {
         moved: Vec::new(),
         carried_to: Vec::new(),
         placed: Vec::new(),
+        tool: robot.tool.filter(|_| embodiment == Embodiment::Manipulator),
+        frame_noted: false,
     };
     debug!(robot = %robot.id, %why, "target robot");
     b.notes.push(format!(
@@ -419,7 +405,7 @@ pub(crate) fn build(scene: &Scene, cmd: &Command) -> Result<Built, String> {
         robot.model,
         robots::embodiment_name(embodiment)
     ));
-    let mut relocated = false;
+    let (mut relocated, mut picked, mut placed) = (false, false, false);
     for spec in &cmd.specs {
         match spec.family {
             Family::Motion | Family::Drive | Family::Reach => {
@@ -432,17 +418,35 @@ pub(crate) fn build(scene: &Scene, cmd: &Command) -> Result<Built, String> {
             Family::Pick => {
                 let Some(p) = &spec.object else { continue };
                 let o = b.reference(p, &object_scope(scene, spec, p)?)?;
-                b.pick(o);
+                if let Some(tool) = b.tool {
+                    b.pick_with_tool(tool, o);
+                    picked = true;
+                } else {
+                    b.pick(o);
+                }
                 b.steps
                     .push((format!("pick up {}", scene.objects[o].label), false));
             }
             Family::Relocate => {
-                let Some(p) = &spec.object else { continue };
-                let s = b.relocate(spec, p)?;
-                b.steps.push((s, false));
-                relocated = true;
+                let r = b.relocate(spec, spec.object.as_ref())?;
+                b.steps.push((r.step, false));
+                if r.placed_only {
+                    placed = true;
+                } else {
+                    relocated = true;
+                }
             }
         }
+    }
+    let grasping = cmd
+        .specs
+        .iter()
+        .any(|s| matches!(s.family, Family::Relocate | Family::Pick));
+    if grasping && b.tool.is_none() && embodiment == Embodiment::Manipulator {
+        b.notes.push(format!(
+            "{} has no gripper (scene `tool`): the tool goes over the object and over the destination; the object stays where it is",
+            robot.id
+        ));
     }
     let hand = (embodiment == Embodiment::Humanoid).then(|| {
         cmd.hand.flatten().unwrap_or_else(|| {
@@ -478,10 +482,11 @@ pub(crate) fn build(scene: &Scene, cmd: &Command) -> Result<Built, String> {
     let (kind, action, doing) = match embodiment {
         Embodiment::Manipulator => (
             PlanKind::ArmTcpPath,
-            if relocated {
-                IntentAction::Relocate
-            } else {
-                IntentAction::MoveTo
+            match (relocated || (picked && placed), picked, placed) {
+                (true, _, _) => IntentAction::Relocate,
+                (false, true, _) => IntentAction::Pick,
+                (false, _, true) => IntentAction::Place,
+                _ => IntentAction::MoveTo,
             },
             "move the tool to ".to_owned(),
         ),

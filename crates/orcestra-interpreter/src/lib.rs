@@ -31,8 +31,27 @@
 //! least beyond its reach). Objects are matched by label, alias, colour and size (see
 //! *Scoring*); tables by id (`table a`, `side table`) or as `the other table` / `one table`.
 //! A pronoun (`it`) refers to the last object mentioned; "pick up X and put it on Y" is one
-//! relocation. Not understood: numbers and metric offsets ("5 cm up"), verbs no robot here
-//! can do ("fly"), and two robots in one command.
+//! relocation; `it` with nothing mentioned before is the object a robot holds (scene
+//! `holding`: "put it down on table b"). Destinations are tables, objects (`on`, `in`,
+//! `into`, `onto`) and spatial relations to an object: `left of`, `to the right of`,
+//! `in front of`, `behind`, `next to`/`beside`/`by`, and a distance `N cm|mm|m from X`
+//! (`10 cm`, `0.1 m`, `100 mm`, `five centimetres`; a clear gap up to
+//! [`MAX_RELATION_GAP_M`]). Not understood: other numbers and metric offsets ("5 cm up"),
+//! verbs no robot here can do ("fly"), and two robots in one command.
+//!
+//! # Gripper actions
+//!
+//! An arm with a tool (scene `tool`) says *what* and *where*, and the pipeline plans the
+//! grasp pose, approach, lift and placement: a relocation is exactly
+//! `[{object, grasp}, {destination, release}]` without offsets, "pick up X" is
+//! `[{X, grasp}]`, and placing what the arm holds is `[{destination, release}]` (intents
+//! `relocate`, `pick`, `place`). The destination is a `surface` (the table chosen as for
+//! the tool-less path) or a `relation` with the reference object's label (which also gets
+//! a grounding when in view). Relations are read from the operator's view when the scene
+//! has a camera, else in the robot's base frame, and the diagnostics say which. For
+//! relocations, robots with a tool that reach the object and the destination are preferred.
+//! An arm without a tool keeps the path below (its diagnostics say the object stays where
+//! it is); it cannot place what it holds, nor relations other than `on`/`next to`.
 //!
 //! # Waypoints
 //!
@@ -108,8 +127,8 @@ use tracing::{debug, info};
 
 pub use benchmark::benchmark_commands;
 pub use commands::{
-    APPROACH_OFFSET, DRIVE_STAND_OFF, LIFT_OFFSET, PLACE_CLEARANCE, PRE_GRASP_OFFSET, REACH_OFFSET,
-    SURFACE_HOVER,
+    APPROACH_OFFSET, DRIVE_STAND_OFF, LIFT_OFFSET, MAX_RELATION_GAP_M, PLACE_CLEARANCE,
+    PRE_GRASP_OFFSET, REACH_OFFSET, SURFACE_HOVER,
 };
 pub use geometry::{PLACE_GRID_M, PLACE_MARGIN_M};
 pub use lexicon::MAX_COMMAND_CHARS;

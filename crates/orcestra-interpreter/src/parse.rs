@@ -22,7 +22,8 @@ use crate::lexicon::{
     self, ROBOT_PHRASES, RobotWord, SizePref, Token, is_connective, is_lead_filler, is_stopword,
     name_words,
 };
-use crate::verbs::{Prep, VerbClass, prep_at, verb_at};
+use crate::verbs::{Prep, VerbClass, prep_at, relation_at, verb_at};
+use orcestra_plan::SpatialRelation;
 
 /// A reference to a robot.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,6 +96,8 @@ pub(crate) struct Clause {
     pub args: Vec<(Prep, Vec<Mention>)>,
     /// Numbers that occurred in object phrases (not understood).
     pub numbers: Vec<String>,
+    /// The clear gap of a relation, m (`10 cm from the box`, `5 cm left of the cup`).
+    pub gap_m: Option<f64>,
 }
 
 /// Scene-derived vocabulary: robot ids, surface ids, multi-word object names.
@@ -289,14 +292,77 @@ fn mentions(words: &[String], vocab: &Vocab, numbers: &mut Vec<String>) -> Vec<M
     out
 }
 
+/// Metres per unit word (`cm`, `millimetres`, `m`, ...).
+fn unit_scale(word: &str) -> Option<f64> {
+    match word {
+        "mm" | "millimetre" | "millimetres" | "millimeter" | "millimeters" => Some(0.001),
+        "cm" | "centimetre" | "centimetres" | "centimeter" | "centimeters" => Some(0.01),
+        "m" | "metre" | "metres" | "meter" | "meters" => Some(1.0),
+        _ => None,
+    }
+}
+
+/// A number word: digits (`10`, `0.1`) or a small number spelled out (`five`).
+fn number_value(word: &str) -> Option<f64> {
+    const SPELLED: [&str; 11] = [
+        "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+    ];
+    if lexicon::is_number(word) {
+        return word.parse::<f64>().ok().filter(|v| v.is_finite());
+    }
+    SPELLED.iter().position(|w| *w == word).map(|k| k as f64)
+}
+
+/// A distance at `words[i]`: `10 cm`, `0.1 m`, `100mm`, `five centimetres`, in metres, and
+/// how many words it spans.
+fn distance_at(words: &[String], i: usize) -> Option<(f64, usize)> {
+    let word = words.get(i)?;
+    if let Some(v) = number_value(word)
+        && let Some(scale) = words.get(i + 1).and_then(|u| unit_scale(u))
+    {
+        return Some((v * scale, 2));
+    }
+    // "10cm" in one word.
+    let split = word.find(|c: char| !(c.is_ascii_digit() || c == '.'))?;
+    let (digits, unit) = word.split_at(split);
+    let v = number_value(digits)?;
+    unit_scale(unit).map(|scale| (v * scale, 1))
+}
+
+/// A relation with a distance at `words[i]`: `10 cm from`, `10 cm away from`, `5 cm left
+/// of`; the relation, the gap in metres and the span.
+fn gap_relation_at(words: &[String], i: usize) -> Option<(Prep, f64, usize)> {
+    let (gap, len) = distance_at(words, i)?;
+    let j = i + len;
+    let w = |k: usize| words.get(j + k).map(String::as_str);
+    let (prep, span) = match (w(0), w(1)) {
+        (Some("from"), _) => (Prep::Rel(SpatialRelation::NextTo), 1),
+        (Some("away"), Some("from")) => (Prep::Rel(SpatialRelation::NextTo), 2),
+        _ => relation_at(words, j)?,
+    };
+    Some((prep, gap, len + span))
+}
+
 /// Splits `words` at prepositions (outside multi-word object names) into the head and
-/// prepositional phrases.
-fn segments(words: &[String], vocab: &Vocab) -> (Vec<String>, Vec<(Prep, Vec<String>)>) {
+/// prepositional phrases; a distance before a relation (`10 cm from`) goes to `gap_m`.
+fn segments(
+    words: &[String],
+    vocab: &Vocab,
+    gap_m: &mut Option<f64>,
+) -> (Vec<String>, Vec<(Prep, Vec<String>)>) {
     let mask = protected_mask(words, vocab);
     let mut head = Vec::new();
     let mut args: Vec<(Prep, Vec<String>)> = Vec::new();
     let mut i = 0;
     while i < words.len() {
+        if !mask[i]
+            && let Some((prep, gap, len)) = gap_relation_at(words, i)
+        {
+            gap_m.get_or_insert(gap);
+            args.push((prep, Vec::new()));
+            i += len;
+            continue;
+        }
         if !mask[i]
             && let Some((prep, len)) = prep_at(words, i)
         {
@@ -341,7 +407,8 @@ fn parse_clause(words: &[String], vocab: &Vocab) -> Clause {
             (None, words)
         }
     };
-    let (head, args) = segments(rest, vocab);
+    let mut gap_m = None;
+    let (head, args) = segments(rest, vocab, &mut gap_m);
     let head = mentions(&head, vocab, &mut numbers);
     let args = args
         .into_iter()
@@ -354,6 +421,7 @@ fn parse_clause(words: &[String], vocab: &Vocab) -> Clause {
         head,
         args,
         numbers,
+        gap_m,
     }
 }
 
@@ -481,5 +549,51 @@ mod tests {
         let c = parse_command("scout, drive to the box", &v);
         assert_eq!(c.len(), 1);
         assert_eq!(c[0].subject.len(), 1);
+    }
+
+    #[test]
+    fn distances_before_relations_are_read_in_metres() {
+        let v = Vocab::new(&scene());
+        for (text, gap, rel) in [
+            (
+                "place the cube 10 cm from the box",
+                0.1,
+                SpatialRelation::NextTo,
+            ),
+            (
+                "place the cube 0.1 m from the box",
+                0.1,
+                SpatialRelation::NextTo,
+            ),
+            (
+                "place the cube 100 mm away from the box",
+                0.1,
+                SpatialRelation::NextTo,
+            ),
+            (
+                "place the cube 100mm from the box",
+                0.1,
+                SpatialRelation::NextTo,
+            ),
+            (
+                "place the cube 5 centimetres left of the box",
+                0.05,
+                SpatialRelation::LeftOf,
+            ),
+            (
+                "place the cube five cm behind the box",
+                0.05,
+                SpatialRelation::Behind,
+            ),
+        ] {
+            let c = parse_command(text, &v);
+            let got = c[0].gap_m.unwrap_or(f64::NAN);
+            assert!((got - gap).abs() < 1e-12, "{text}: {got}");
+            assert_eq!(c[0].args[0].0, Prep::Rel(rel), "{text}");
+            assert!(c[0].numbers.is_empty(), "{text}");
+        }
+        let c = parse_command("move the cube 5 cm up", &v);
+        assert_eq!(c[0].gap_m, None);
+        assert_eq!(c[0].numbers, ["5"]);
     }
 }

@@ -94,6 +94,7 @@ pub(crate) fn target_points(scene: &Scene, cmd: &Command) -> Result<Vec<Vec<Poin
         for t in spec.targets.iter().chain(spec.dest.iter()) {
             match t {
                 Target::Object(p) => out.push(phrase_points(scene, p, &Scope::all(scene))?),
+                Target::Relation(_, p, _) => out.push(phrase_points(scene, p, &Scope::all(scene))?),
                 Target::Surface(SurfaceRef::Placed(i), _) => out.push(surface_point(i)),
                 Target::Surface(..) => {}
             }

@@ -133,18 +133,35 @@ pub(crate) fn placed_list(scene: &Scene) -> String {
         .join(", ")
 }
 
+/// How far the worst-placed referenced thing lies beyond a body's reach, m (each thing at
+/// its best candidate point).
+fn worst_beyond_reach(b: &Body, targets: &[Vec<Point3<f64>>]) -> f64 {
+    targets
+        .iter()
+        .map(|pts| {
+            pts.iter()
+                .map(|p| b.beyond_reach(p))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Chooses the target robot.
 ///
 /// `refs` are the robot phrases of the command, `need` the embodiment its verbs ask for, and
 /// `targets` the candidate points of each referenced thing. Named robots (id or catalogue
 /// name) must be placed; kind words (`gripper`, `mobile base`, `big arm`) narrow the choice;
 /// among the remaining robots the one whose worst target is nearest (relative to its reach)
-/// wins, ties to the first in the scene. Returns the robot and a sentence saying why.
+/// wins, ties to the first in the scene. With `prefer_tool` (the command grasps or
+/// releases), robots that carry a tool (scene `tool`) and reach every referenced thing come
+/// first when no robot is named.
+/// Returns the robot and a sentence saying why.
 pub(crate) fn choose(
     scene: &Scene,
     refs: &[(RobotRef, String)],
     need: Option<Embodiment>,
     targets: &[Vec<Point3<f64>>],
+    prefer_tool: bool,
 ) -> Result<(Body, String), String> {
     let bodies: Vec<Body> = (0..scene.robots.len())
         .filter_map(|i| body(scene, i))
@@ -273,6 +290,17 @@ pub(crate) fn choose(
             });
         }
         set = fitting;
+        // Tooled robots that reach every referenced thing (object and destination).
+        let tooled: Vec<usize> = set
+            .iter()
+            .copied()
+            .filter(|&i| scene.robots[bodies[i].index].tool.is_some())
+            .filter(|&i| worst_beyond_reach(&bodies[i], targets) <= 0.0)
+            .collect();
+        if prefer_tool && !explicit && !tooled.is_empty() && tooled.len() < set.len() {
+            set = tooled;
+            why.push_str(", with a gripper");
+        }
     } else if !explicit {
         // Plain "move to ...": an arm when there is one.
         let arms: Vec<usize> = set

@@ -4,7 +4,7 @@
 //! refer to the last object mentioned; "pick up X and put it on Y" merges into one
 //! relocation.
 
-use orcestra_plan::{Embodiment, Hand, RobotModel};
+use orcestra_plan::{Embodiment, Hand, RobotModel, SpatialRelation};
 
 use crate::parse::{Clause, Mention, Phrase, RobotRef, SurfaceRef};
 use crate::verbs::{KNOWN_VERBS_HINT, Prep, VerbClass};
@@ -31,6 +31,9 @@ pub(crate) enum Target {
     Object(Phrase),
     /// A surface, with the words that named it.
     Surface(SurfaceRef, String),
+    /// A placement relative to an object phrase (`left of the cup`, `10 cm from the box`),
+    /// with the clear gap when one was said, m.
+    Relation(SpatialRelation, Phrase, Option<f64>),
 }
 
 /// One step of the command, in words.
@@ -52,6 +55,9 @@ pub(crate) struct Spec {
     pub source: Option<(SurfaceRef, String)>,
     /// Whether the object is inherited (a pronoun or an elliptic clause).
     object_is_pronoun: bool,
+    /// Whether the object is the one a robot holds: `it` with nothing mentioned before
+    /// (`put it down on table b`); `object` is then `None`.
+    pub held: bool,
 }
 
 /// The whole command, in words.
@@ -139,7 +145,7 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
             clause
                 .args
                 .iter()
-                .filter(|(p, _)| *p == Prep::With)
+                .filter(|(p, _)| matches!(p, Prep::With | Prep::By))
                 .flat_map(|(_, m)| m.iter()),
         );
         for m in actor_mentions {
@@ -160,7 +166,14 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
             }
         }
         let mut head_things = Vec::new();
+        let mut held_pronoun: Option<String> = None;
         for m in &clause.head {
+            if let Mention::Pronoun(w) = m
+                && last_object.is_none()
+            {
+                held_pronoun = Some(w.clone());
+                continue;
+            }
             if let Some(t) = resolve_pronoun(m)? {
                 head_things.push(t);
             }
@@ -168,10 +181,11 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
         let mut to = Vec::new();
         let mut on = Vec::new();
         let mut from = None;
+        let mut related = Vec::new();
         for (prep, ms) in &clause.args {
             for m in ms {
                 if let Mention::Robot { text, .. } = m
-                    && *prep != Prep::With
+                    && !matches!(prep, Prep::With | Prep::By)
                 {
                     return Err(format!(
                         "moving to or from a robot ('{text}') is not supported; name an object or a table"
@@ -180,6 +194,22 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
                 match prep {
                     Prep::To => to.extend(resolve_pronoun(m)?),
                     Prep::On => on.extend(resolve_pronoun(m)?),
+                    Prep::Rel(r) => {
+                        // For motion a relation is a plain target; for a relocation it is
+                        // the destination.
+                        let t = resolve_pronoun(m)?;
+                        if let Some(Target::Object(p)) = &t {
+                            related.push(Target::Relation(*r, p.clone(), clause.gap_m));
+                        }
+                        to.extend(t);
+                    }
+                    Prep::By => {
+                        if let Mention::Object(p) = m {
+                            let r = SpatialRelation::NextTo;
+                            related.push(Target::Relation(r, p.clone(), clause.gap_m));
+                            to.push(Target::Object(p.clone()));
+                        }
+                    }
                     Prep::From => match m {
                         Mention::Surface { surface, text } => {
                             from = Some((surface.clone(), text.clone()))
@@ -205,13 +235,17 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
         }
         let head_object = head_things.iter().find_map(|t| match t {
             Target::Object(p) => Some(p.clone()),
-            Target::Surface(..) => None,
+            _ => None,
         });
         let head_surface = head_things.iter().find_map(|t| match t {
             Target::Surface(_, text) => Some(text.clone()),
-            Target::Object(_) => None,
+            _ => None,
         });
-        let mut destination = on.first().cloned().or_else(|| to.first().cloned());
+        let mut destination = related
+            .first()
+            .cloned()
+            .or_else(|| on.first().cloned())
+            .or_else(|| to.first().cloned());
         let motion_targets = |to: &Vec<Target>, on: &Vec<Target>, head: &Vec<Target>| {
             let t: Vec<Target> = to.iter().chain(on.iter()).cloned().collect();
             if t.is_empty() { head.clone() } else { t }
@@ -252,7 +286,9 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
                             .head
                             .iter()
                             .any(|m| matches!(m, Mention::Robot { .. } | Mention::Hand(_)));
-                        let head_thing = head_object.is_some() || head_surface.is_some();
+                        let head_thing = head_object.is_some()
+                            || head_surface.is_some()
+                            || held_pronoun.is_some();
                         if head_thing && !head_has_actor && !head_is_target {
                             Family::Relocate
                         } else {
@@ -274,7 +310,15 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
             dest: None,
             source: from,
             object_is_pronoun: pronoun,
+            held: false,
         };
+        if let Some(w) = &held_pronoun
+            && (family != Family::Relocate || head_object.is_some())
+        {
+            return Err(format!(
+                "'{w}' does not refer to an object mentioned before"
+            ));
+        }
         match family {
             Family::Motion | Family::Drive | Family::Reach => {
                 spec.targets = if contact && !head_things.is_empty() && !elliptic {
@@ -293,12 +337,12 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
                     .rev()
                     .find_map(|t| match t {
                         Target::Object(p) => Some(p.clone()),
-                        Target::Surface(..) => None,
+                        _ => None,
                     })
                     .or(last_object);
             }
             Family::Relocate | Family::Pick => {
-                if elliptic {
+                if elliptic && held_pronoun.is_none() {
                     let prev = specs.last();
                     if destination.is_none() {
                         destination = prev.and_then(|p| p.dest.clone());
@@ -309,6 +353,13 @@ pub(crate) fn command(clauses: &[Clause]) -> Result<Command, String> {
                     }
                 }
                 spec.object = head_object.clone().or(spec.object);
+                if held_pronoun.is_some() && spec.object.is_none() {
+                    // "put it down on table b": the object a robot holds.
+                    spec.held = true;
+                    spec.dest = destination;
+                    specs.push(spec);
+                    continue;
+                }
                 let Some(object) = spec.object.clone() else {
                     if let Some(text) = head_surface {
                         return Err(format!(

@@ -2,6 +2,8 @@
 //! its particle: `pick up`, `knock over`), and how a preposition relates its phrase to the
 //! verb.
 
+use orcestra_plan::SpatialRelation;
+
 /// What a verb asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum VerbClass {
@@ -176,33 +178,76 @@ pub(crate) fn verb_at(words: &[String], i: usize) -> Option<(String, VerbClass, 
 /// How a preposition relates its phrase to the verb.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Prep {
-    /// `to`, `towards`, `at`, `for`, `over`, `above`, `near`, `next to`: a target.
+    /// `to`, `towards`, `at`, `for`, `over`, `above`, `near`: a target.
     To,
-    /// `on`, `onto`, `into`, `on top of`: a destination to put something on.
+    /// `on`, `onto`, `into`, `in`, `on top of`: a destination to put something on.
     On,
     /// `from`, `off`: where an object comes from.
     From,
     /// `with`, `using`: the robot or hand to use.
     With,
+    /// `by`: the robot to use (`by the ur3`), or beside an object (`by the cup`).
+    By,
+    /// A spatial relation: `left of`, `to the right of`, `in front of`, `behind`, `next to`,
+    /// `beside`, `N cm from`. For motion it is a target like [`Prep::To`].
+    Rel(SpatialRelation),
 }
 
 /// The preposition at `words[i]` and how many words it spans.
 pub(crate) fn prep_at(words: &[String], i: usize) -> Option<(Prep, usize)> {
+    if let Some(found) = relation_at(words, i) {
+        return Some(found);
+    }
     let w = |k: usize| words.get(i + k).map(String::as_str);
     match (w(0)?, w(1), w(2)) {
         ("on", Some("top"), Some("of")) => Some((Prep::On, 3)),
-        ("in", Some("front"), Some("of")) => Some((Prep::To, 3)),
-        ("next" | "close" | "up" | "over" | "right" | "closer", Some("to"), _) => {
-            Some((Prep::To, 2))
-        }
+        ("close" | "up" | "over" | "right" | "closer", Some("to"), _) => Some((Prep::To, 2)),
         ("out", Some("of"), _) => Some((Prep::From, 2)),
-        ("to" | "towards" | "toward" | "at" | "for" | "above" | "near" | "beside", _, _) => {
+        ("to" | "towards" | "toward" | "at" | "for" | "above" | "near", _, _) => {
             Some((Prep::To, 1))
         }
         ("over", _, _) => Some((Prep::To, 1)),
         ("on" | "onto" | "upon" | "into" | "in", _, _) => Some((Prep::On, 1)),
         ("from" | "off", _, _) => Some((Prep::From, 1)),
-        ("with" | "using" | "by", _, _) => Some((Prep::With, 1)),
+        ("with" | "using", _, _) => Some((Prep::With, 1)),
+        ("by", _, _) => Some((Prep::By, 1)),
+        _ => None,
+    }
+}
+
+/// A spatial-relation preposition at `words[i]`: `(to|on) the left of`, `left of`, `to the
+/// right of`, `right of`, `in front of`, `behind`, `next to`, `beside`, `(away) from` after
+/// a distance is read by the parser.
+pub(crate) fn relation_at(words: &[String], i: usize) -> Option<(Prep, usize)> {
+    let w = |k: usize| words.get(i + k).map(String::as_str);
+    let side = |word: Option<&str>| match word {
+        Some("left") => Some(SpatialRelation::LeftOf),
+        Some("right") => Some(SpatialRelation::RightOf),
+        _ => None,
+    };
+    // "to the left of", "on the right of", "to the left side of"
+    if matches!(w(0), Some("to" | "on" | "at"))
+        && w(1) == Some("the")
+        && let Some(r) = side(w(2))
+    {
+        if w(3) == Some("of") {
+            return Some((Prep::Rel(r), 4));
+        }
+        if w(3) == Some("side") && w(4) == Some("of") {
+            return Some((Prep::Rel(r), 5));
+        }
+    }
+    if let Some(r) = side(w(0))
+        && w(1) == Some("of")
+    {
+        return Some((Prep::Rel(r), 2));
+    }
+    match (w(0)?, w(1), w(2)) {
+        ("in", Some("front"), Some("of")) => Some((Prep::Rel(SpatialRelation::InFrontOf), 3)),
+        ("behind", _, _) => Some((Prep::Rel(SpatialRelation::Behind), 1)),
+        ("in", Some("back"), Some("of")) => Some((Prep::Rel(SpatialRelation::Behind), 3)),
+        ("next", Some("to"), _) => Some((Prep::Rel(SpatialRelation::NextTo), 2)),
+        ("beside" | "besides" | "alongside", _, _) => Some((Prep::Rel(SpatialRelation::NextTo), 1)),
         _ => None,
     }
 }
@@ -231,5 +276,26 @@ mod tests {
             verb_at(&words("fly"), 0).map(|v| v.1),
             Some(VerbClass::Impossible)
         );
+    }
+
+    #[test]
+    fn relation_prepositions_span_their_words() {
+        for (text, rel, span) in [
+            ("to the left of", SpatialRelation::LeftOf, 4),
+            ("left of", SpatialRelation::LeftOf, 2),
+            ("on the right of", SpatialRelation::RightOf, 4),
+            ("in front of", SpatialRelation::InFrontOf, 3),
+            ("behind", SpatialRelation::Behind, 1),
+            ("next to", SpatialRelation::NextTo, 2),
+            ("beside", SpatialRelation::NextTo, 1),
+        ] {
+            assert_eq!(
+                prep_at(&words(text), 0),
+                Some((Prep::Rel(rel), span)),
+                "{text}"
+            );
+        }
+        assert_eq!(prep_at(&words("to the cube"), 0), Some((Prep::To, 1)));
+        assert_eq!(prep_at(&words("by the cup"), 0), Some((Prep::By, 1)));
     }
 }
