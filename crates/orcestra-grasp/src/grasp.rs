@@ -289,7 +289,7 @@ impl Context<'_> {
             )));
         }
         let mut groups: Vec<(usize, f64, Grasp)> = Vec::new();
-        for (group, axis) in axes.iter().enumerate() {
+        for axis in &axes {
             let wanted = axis.width_m + 2.0 * o.jaw_clearance_m;
             let opening = if wanted <= jaw.stroke_m + 1e-12 {
                 wanted
@@ -298,15 +298,8 @@ impl Context<'_> {
             } else {
                 continue;
             };
-            // Round shapes: all axes alike, ranked by the wrist only.
-            let group = if matches!(
-                self.object.shape,
-                ObjectShape::Cylinder { .. } | ObjectShape::Sphere { .. }
-            ) {
-                0
-            } else {
-                group
-            };
+            // Narrow first; axes of (nearly) equal width ranked by the wrist only.
+            let group = usize::from(axis.width_m > narrowest + 1e-3);
             for psi in [axis.angle + FRAC_PI_2, axis.angle - FRAC_PI_2] {
                 let pose = Isometry3::from_parts(
                     Translation3::new(at.x, at.y, tcp_z),
