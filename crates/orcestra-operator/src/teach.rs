@@ -305,6 +305,7 @@ impl Operator {
                     RobotState {
                         world_from_base: r.world_from_base,
                         joint_positions: r.joint_positions,
+                        tool_joints: Vec::new(),
                     },
                 );
             }

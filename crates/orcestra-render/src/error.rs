@@ -63,6 +63,18 @@ pub enum RenderError {
         #[source]
         source: orcestra_robot_model::ModelError,
     },
+    /// A flange tool that cannot be loaded or does not fit its robot (the robot is then
+    /// drawn without it, with this as a warning).
+    #[error("robot `{robot}`: tool `{}` cannot be drawn on it", tool.key())]
+    Tool {
+        /// Robot id in the scene.
+        robot: String,
+        /// Which tool.
+        tool: orcestra_plan::ToolModel,
+        /// The registry's error.
+        #[source]
+        source: orcestra_robot_model::ModelError,
+    },
     /// A model the renderer has no description for.
     #[error("robot model `{0}` has no description")]
     UnknownModel(String),

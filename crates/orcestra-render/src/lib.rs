@@ -1,4 +1,5 @@
-//! orcestra's renderer on wgpu: scenes, robots from their URDF visuals and plan previews
+//! orcestra's renderer on wgpu: scenes, robots from their URDF visuals with their flange
+//! tools (jaws posed), and plan previews
 //! (waypoints, splines, TCP trails, routes, ghosts, reach volumes, grounding hits, the
 //! placement ghost, refused waypoints), lit, depth-tested, MSAA-antialiased, translucency
 //! sorted back to front.
@@ -30,6 +31,7 @@ pub mod overlays;
 pub mod panels;
 mod pipelines;
 pub mod renderer;
+pub mod robot_draw;
 pub mod robots;
 pub mod scene_draw;
 pub mod targets;
@@ -49,6 +51,7 @@ pub use overlays::{
 };
 pub use panels::{PanelId, PanelQuad};
 pub use renderer::{FrameStats, Lighting, Renderer, stereo_features};
+pub use robot_draw::RobotDrawing;
 pub use scene_draw::{DrawOptions, RobotState, RobotStyle, SceneDrawer};
 pub use targets::{
     DEPTH_FORMAT, FrameTargets, RenderTarget, STEREO_LAYERS, StereoTarget, StereoTargets,

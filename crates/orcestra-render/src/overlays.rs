@@ -2,7 +2,7 @@
 //! grounding hits, image boxes and the placement ghost. Plain data, world frame.
 
 use nalgebra::{Isometry3, Point3};
-use orcestra_plan::{JointTrajectory, RobotModel};
+use orcestra_plan::{JointTrajectory, RobotModel, ToolModel};
 
 use crate::draw::{LinearRgba, OverlayBox, srgb};
 
@@ -150,6 +150,18 @@ pub struct RobotGhost {
     pub joint_positions: Vec<f64>,
     /// Tint, linear RGBA; alpha sets the translucency.
     pub color: LinearRgba,
+    /// The catalogue tool on its flange, drawn in the ghost's style (`None`: no tool).
+    pub tool: Option<ToolModel>,
+    /// The tool's joint vector (`LoadedTool` order; empty: the tool open).
+    pub tool_joints: Vec<f64>,
+}
+
+impl RobotGhost {
+    /// The same ghost carrying `tool` (open).
+    pub fn with_tool(mut self, tool: Option<ToolModel>) -> Self {
+        self.tool = tool;
+        self
+    }
 }
 
 /// `count` ghosts spread evenly in time along a trajectory (first and last included).
@@ -173,6 +185,8 @@ pub fn ghosts_along(
                 world_from_base: *world_from_base,
                 joint_positions: q,
                 color: srgb(palette::GHOST, 0.28),
+                tool: None,
+                tool_joints: Vec::new(),
             })
         })
         .collect()
@@ -206,6 +220,8 @@ pub fn base_ghosts_along(
                 ),
                 joint_positions: Vec::new(),
                 color: srgb(palette::GHOST, 0.28),
+                tool: None,
+                tool_joints: Vec::new(),
             }
         })
         .collect()
@@ -269,6 +285,9 @@ pub struct Overlays {
     pub image_boxes: Vec<OverlayBox>,
     /// The placement ghost.
     pub placement: Option<PlacementGhost>,
+    /// The catalogue tool the placement ghost carries (the moved robot's), drawn open in
+    /// the ghost's style.
+    pub placement_tool: Option<ToolModel>,
 }
 
 impl Overlays {

@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nalgebra::Isometry3;
-use orcestra_plan::RobotModel;
-use orcestra_robot_model::{LoadedModel, ModelRegistry, PackagePath, RobotDescription};
+use orcestra_plan::{RobotModel, ToolModel};
+use orcestra_robot_model::{
+    LinkId, LoadedModel, LoadedTool, ModelRegistry, PackagePath, RobotDescription, check_tool_fits,
+};
 
 use crate::RenderError;
 
@@ -22,6 +24,8 @@ pub struct RobotVisualModel {
     /// Joint vector used when a scene gives none: the registry's default joints (the
     /// catalogue's home pose, else zero within limits).
     pub default_joints: Vec<f64>,
+    /// The link a flange tool is mounted on (`tool0` of the built-in arms), if any.
+    pub tool_link: Option<LinkId>,
 }
 
 impl RobotVisualModel {
@@ -38,6 +42,7 @@ impl RobotVisualModel {
             description: loaded.description.clone(),
             root_from_base,
             default_joints: loaded.default_joints.clone(),
+            tool_link: loaded.tool_link,
         })
     }
 
@@ -109,25 +114,44 @@ impl ModelCache {
         if let Some(m) = self.models.get(model) {
             return Ok(m.clone());
         }
-        let registry = match &self.registry {
-            Registry::Shared => ModelRegistry::shared(),
-            Registry::Own(r) => r,
-        };
-        let loaded =
-            registry
-                .get(model, self.base_dir.as_deref())
-                .map_err(|source| match source {
-                    orcestra_robot_model::ModelError::UnknownModel(m) => {
-                        RenderError::UnknownModel(m)
-                    }
-                    source => RenderError::Model {
-                        robot: model.to_string(),
-                        source,
-                    },
-                })?;
+        let loaded = self
+            .registry()
+            .get(model, self.base_dir.as_deref())
+            .map_err(|source| match source {
+                orcestra_robot_model::ModelError::UnknownModel(m) => RenderError::UnknownModel(m),
+                source => RenderError::Model {
+                    robot: model.to_string(),
+                    source,
+                },
+            })?;
         let visual = Arc::new(RobotVisualModel::new(model, &loaded)?);
         self.models.insert(model.clone(), visual.clone());
         Ok(visual)
+    }
+
+    /// The catalogue tool `tool` as mounted on a `model` arm (loaded once by the registry),
+    /// checked to fit it: arms only, within the payload.
+    pub fn tool(
+        &self,
+        robot: &str,
+        model: &RobotModel,
+        tool: ToolModel,
+    ) -> Result<Arc<LoadedTool>, RenderError> {
+        let tool_error = |source| RenderError::Tool {
+            robot: robot.to_owned(),
+            tool,
+            source,
+        };
+        let loaded = self.registry().tool(tool).map_err(tool_error)?;
+        check_tool_fits(model, &loaded).map_err(tool_error)?;
+        Ok(loaded)
+    }
+
+    fn registry(&self) -> &ModelRegistry {
+        match &self.registry {
+            Registry::Shared => ModelRegistry::shared(),
+            Registry::Own(r) => r,
+        }
     }
 }
 

@@ -4,15 +4,15 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
-use orcestra_plan::{LabelledObject, ObjectShape, RobotModel, Scene, SupportSurface};
-use orcestra_robot_model::{Geometry, Shape};
+use orcestra_plan::{LabelledObject, ObjectShape, Scene, SupportSurface};
 
 use crate::RenderError;
 use crate::builder::{DrawListBuilder, MARKER_SHADING, yaw};
 use crate::draw::{DrawList, LabelKind, LinearRgba, srgb};
 use crate::mesh_load::MeshLibrary;
 use crate::overlays::{Overlays, ReachVolume, WaypointState, palette};
-use crate::robots::{ModelCache, RobotVisualModel};
+use crate::robot_draw::RobotDrawing;
+use crate::robots::ModelCache;
 
 /// Floor colour, sRGB.
 pub const FLOOR_SRGB: [f32; 3] = [0.60, 0.58, 0.52];
@@ -32,6 +32,8 @@ pub struct RobotState {
     pub world_from_base: Isometry3<f64>,
     /// Joint vector in model order (empty: the model's default pose).
     pub joint_positions: Vec<f64>,
+    /// The tool's joint vector in `LoadedTool` order (jaw openings; empty: the tool open).
+    pub tool_joints: Vec<f64>,
 }
 
 /// How a robot is drawn.
@@ -68,8 +70,8 @@ impl Default for DrawOptions {
 /// frames.
 #[derive(Debug, Default)]
 pub struct SceneDrawer {
-    models: ModelCache,
-    meshes: MeshLibrary,
+    pub(crate) models: ModelCache,
+    pub(crate) meshes: MeshLibrary,
     base_dir: Option<PathBuf>,
     /// Drawing options.
     pub options: DrawOptions,
@@ -116,17 +118,29 @@ impl SceneDrawer {
         let mut b = DrawListBuilder::new();
         self.add_statics(&mut b, scene);
         for robot in &scene.robots {
-            let (pose, joints) = match states.get(&robot.id) {
-                Some(s) => (s.world_from_base, s.joint_positions.as_slice()),
-                None => (robot.world_from_base, robot.joint_positions.as_slice()),
+            let (pose, joints, tool_joints) = match states.get(&robot.id) {
+                Some(s) => (
+                    s.world_from_base,
+                    s.joint_positions.as_slice(),
+                    s.tool_joints.as_slice(),
+                ),
+                None => (
+                    robot.world_from_base,
+                    robot.joint_positions.as_slice(),
+                    &[][..],
+                ),
             };
-            self.add_robot(
+            self.draw_robot(
                 &mut b,
-                &robot.id,
-                &robot.model,
-                &pose,
-                joints,
-                RobotStyle::Solid,
+                &RobotDrawing {
+                    id: &robot.id,
+                    model: &robot.model,
+                    world_from_base: pose,
+                    joints,
+                    tool: robot.tool,
+                    tool_joints,
+                    style: RobotStyle::Solid,
+                },
             )?;
             if self.options.labels {
                 let p = pose.translation.vector;
@@ -258,144 +272,6 @@ impl SceneDrawer {
         }
     }
 
-    /// A robot from its URDF visuals at a base pose and joint vector.
-    pub fn add_robot(
-        &mut self,
-        b: &mut DrawListBuilder,
-        id: &str,
-        model: &RobotModel,
-        world_from_base: &Isometry3<f64>,
-        joints: &[f64],
-        style: RobotStyle,
-    ) -> Result<(), RenderError> {
-        let visual = self.models.get(model).map_err(|e| match e {
-            RenderError::Model { source, .. } => RenderError::Model {
-                robot: id.to_owned(),
-                source,
-            },
-            other => other,
-        })?;
-        // A joint vector that does not fit the model (a hand-edited scene) draws the robot in
-        // its default configuration with a warning rather than failing the whole picture.
-        let joints = if joints.is_empty()
-            || (joints.len() == visual.default_joints.len() && joints.iter().all(|v| v.is_finite()))
-        {
-            joints
-        } else {
-            b.warn(format!(
-                "robot `{id}`: {} joint values for a model with {}; drawn in its default configuration",
-                joints.len(),
-                visual.default_joints.len()
-            ));
-            &[]
-        };
-        let poses = visual
-            .world_link_poses(world_from_base, joints)
-            .map_err(|source| RenderError::Joints {
-                robot: id.to_owned(),
-                source,
-            })?;
-        self.add_posed_robot(b, &visual, &poses, style);
-        Ok(())
-    }
-
-    /// A robot from its visuals at given world link poses (one per link).
-    pub fn add_posed_robot(
-        &mut self,
-        b: &mut DrawListBuilder,
-        visual: &RobotVisualModel,
-        world_link_poses: &[Isometry3<f64>],
-        style: RobotStyle,
-    ) {
-        let tint = |c: LinearRgba| match style {
-            RobotStyle::Solid => c,
-            RobotStyle::Ghost(t) => [
-                0.5 * (c[0] + t[0]),
-                0.5 * (c[1] + t[1]),
-                0.5 * (c[2] + t[2]),
-                t[3],
-            ],
-        };
-        for (link, pose) in visual.description.links.iter().zip(world_link_poses) {
-            for shape in &link.visuals {
-                let ok = self.add_shape(b, pose, shape, &tint);
-                if !ok {
-                    // The file exists but cannot be drawn: the link's collision primitives.
-                    let fallback: Vec<&Shape> = link
-                        .collisions
-                        .iter()
-                        .filter(|c| !matches!(c.geometry, Geometry::Mesh { .. }))
-                        .collect();
-                    b.warn(format!(
-                        "link `{}`: visual mesh unusable, drawn with {} collision primitive(s)",
-                        link.name,
-                        fallback.len()
-                    ));
-                    for c in fallback {
-                        let c = Shape {
-                            color: shape.color,
-                            ..c.clone()
-                        };
-                        self.add_shape(b, pose, &c, &tint);
-                    }
-                }
-            }
-        }
-    }
-
-    /// One visual shape; false when it is a mesh that cannot be loaded.
-    fn add_shape(
-        &mut self,
-        b: &mut DrawListBuilder,
-        world_from_link: &Isometry3<f64>,
-        shape: &Shape,
-        tint: &dyn Fn(LinearRgba) -> LinearRgba,
-    ) -> bool {
-        let pose = world_from_link * shape.link_from_shape;
-        let urdf_color = shape.color.map(|c| srgb([c[0], c[1], c[2]], c[3]));
-        let color = tint(urdf_color.unwrap_or_else(|| srgb(DEFAULT_VISUAL_SRGB, 1.0)));
-        match &shape.geometry {
-            Geometry::Box { half_extents } => {
-                b.cuboid(
-                    &pose,
-                    [half_extents.x, half_extents.y, half_extents.z],
-                    color,
-                );
-            }
-            Geometry::Cylinder { radius, length } => {
-                b.cylinder(&pose, *radius, 0.5 * length, color);
-            }
-            Geometry::Capsule { radius, length } => {
-                b.capsule(&pose, *radius, *length, color);
-            }
-            Geometry::Sphere { radius } => {
-                b.primitive(
-                    crate::mesh::Primitive::Sphere,
-                    &pose,
-                    Vector3::repeat(*radius),
-                    color,
-                    1.0,
-                );
-            }
-            Geometry::Mesh { path, scale } => match self.meshes.get(path) {
-                Ok(mesh) => {
-                    for part in &mesh.parts {
-                        let c = match (urdf_color, part.color) {
-                            (None, Some(file)) => tint(srgb([file[0], file[1], file[2]], 1.0)),
-                            _ => color,
-                        };
-                        b.mesh(part.mesh.clone(), &pose, *scale, c);
-                    }
-                }
-                Err(e) => {
-                    b.warn(e.to_string());
-                    return false;
-                }
-            },
-        }
-        true
-    }
-
     /// Waypoints, paths, ghosts, reach volumes, grounding hits, image boxes, placement ghost.
     pub fn add_overlays(
         &mut self,
@@ -458,13 +334,17 @@ impl SceneDrawer {
             }
         }
         for g in &overlays.ghosts {
-            self.add_robot(
+            self.draw_robot(
                 b,
-                "ghost",
-                &g.model,
-                &g.world_from_base,
-                &g.joint_positions,
-                RobotStyle::Ghost(g.color),
+                &RobotDrawing {
+                    id: "ghost",
+                    model: &g.model,
+                    world_from_base: g.world_from_base,
+                    joints: &g.joint_positions,
+                    tool: g.tool,
+                    tool_joints: &g.tool_joints,
+                    style: RobotStyle::Ghost(g.color),
+                },
             )?;
         }
         for r in &overlays.reach_volumes {
@@ -495,13 +375,17 @@ impl SceneDrawer {
             } else {
                 palette::PLACEMENT_BAD
             };
-            self.add_robot(
+            self.draw_robot(
                 b,
-                "placement",
-                &p.model,
-                &p.world_from_base,
-                &[],
-                RobotStyle::Ghost(srgb(rgb, 0.4)),
+                &RobotDrawing {
+                    id: "placement",
+                    model: &p.model,
+                    world_from_base: p.world_from_base,
+                    joints: &[],
+                    tool: overlays.placement_tool,
+                    tool_joints: &[],
+                    style: RobotStyle::Ghost(srgb(rgb, 0.4)),
+                },
             )?;
             let base = Point3::from(p.world_from_base.translation.vector);
             let (support, _) = scene.support_at(base.x, base.y);

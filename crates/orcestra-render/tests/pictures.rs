@@ -249,6 +249,8 @@ fn preview_overlays(scene: &Scene) -> Overlays {
             world_from_base: ur3.world_from_base,
             joint_positions: vec![0.4, q2, 1.2, -1.57, -1.57, 0.0],
             color: srgb(palette::GHOST, 0.3),
+            tool: None,
+            tool_joints: Vec::new(),
         });
     }
     overlays.grounding_markers.push(GroundingMarker {
