@@ -12,8 +12,11 @@ use orcestra_plan::{BaseRoute, Embodiment, JointTrajectory};
 
 use crate::arm::{LimitPolicy, PrepareError, PreparedTrajectory, Tracker, origin_distance};
 use crate::error::PhysicsError;
+use crate::grasp::GripperTask;
 use crate::mobile::{self, RouteTask};
-use crate::report::{AbortReason, ClampedTarget, ExecutionReport, ExecutionSample, PlanarPose};
+use crate::report::{
+    AbortReason, ClampedTarget, ExecutionReport, ExecutionSample, GraspRecord, PlanarPose,
+};
 use crate::robot_body::{self, DofHandle};
 use crate::world::TwinWorld;
 
@@ -68,6 +71,10 @@ pub(crate) struct Monitor {
     pub(crate) done: bool,
     pub(crate) samples: Vec<ExecutionSample>,
     pub(crate) clamped: Vec<ClampedTarget>,
+    /// Grasps released during the execution.
+    pub(crate) grasps: Vec<GraspRecord>,
+    /// World position of every dynamic object at the start (scene order).
+    pub(crate) object_starts: Vec<Option<[f64; 3]>>,
 }
 
 /// A joint trajectory being tracked.
@@ -82,6 +89,8 @@ pub(crate) struct TrackState {
     /// replaced by their requested values.
     pub(crate) requested_full: Vec<f64>,
     pub(crate) monitor: Monitor,
+    /// The trajectory's gripper events.
+    pub(crate) gripper: GripperTask,
 }
 
 /// A route being driven.
@@ -163,6 +172,12 @@ impl TwinWorld {
                 actual: robot.embodiment,
             });
         }
+        let gripper = self
+            .prepare_gripper_task(r, &traj.gripper_events)
+            .map_err(|what| PhysicsError::InvalidTrajectory {
+                robot: robot.id.clone(),
+                what,
+            })?;
         let names: Vec<&str> = robot.joint_names.iter().map(String::as_str).collect();
         let mut monitor = self.new_monitor(options, traj.joint_names.clone());
         let prepared =
@@ -195,6 +210,7 @@ impl TwinWorld {
                         requested: Vec::new(),
                         requested_full: self.robots[r].target_q.clone(),
                         monitor,
+                        gripper: GripperTask::default(),
                     }));
                     return Ok(());
                 }
@@ -212,6 +228,7 @@ impl TwinWorld {
             requested: vec![0.0; n],
             requested_full,
             monitor,
+            gripper,
         }));
         Ok(())
     }
@@ -403,6 +420,13 @@ impl TwinWorld {
             done: false,
             samples: Vec::new(),
             clamped: Vec::new(),
+            grasps: Vec::new(),
+            object_starts: (0..self.objects.len())
+                .map(|o| {
+                    self.object_world_pose(o)
+                        .map(|p| p.translation.vector.into())
+                })
+                .collect(),
         }
     }
 

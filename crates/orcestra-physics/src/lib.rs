@@ -13,7 +13,8 @@
 //! Scout's wheels), [`arm`] holds the drive gains and trajectory checks, [`mobile`] the
 //! Scout's wheel drives and route following, [`humanoid`] the G1's balance
 //! check; stepping, tasks and their checks live in `exec` and `watch`, reading the state in
-//! `state`. ARCHITECTURE.md (the physics section) explains the choices.
+//! `state`; end-of-arm tools (`PlacedRobot::tool`) are built in `tool` and the gripper
+//! events of a trajectory (grasp, release, the held object's checks) run in `grasp`. ARCHITECTURE.md (the physics section) explains the choices.
 //!
 //! Frames and units follow the workspace: world z up, metres, radians, poses as
 //! `nalgebra::Isometry3<f64>` named `a_from_b`. rapier's own math (glam) appears only in
@@ -23,6 +24,7 @@ pub mod arm;
 mod convert;
 mod error;
 mod exec;
+mod grasp;
 pub mod humanoid;
 mod jog;
 pub mod mobile;
@@ -30,15 +32,17 @@ mod report;
 mod robot_body;
 mod state;
 mod tags;
+mod tool;
 mod watch;
 mod world;
 
 pub use arm::LimitPolicy;
 pub use error::PhysicsError;
 pub use exec::{DriveError, ExecutionOptions};
+pub use grasp::{GRASP_FORCE_FRACTION, WEAK_GRASP_STEPS};
 pub use humanoid::{BalanceCheck, DEFAULT_BALANCE_MARGIN_M};
 pub use report::{
-    AbortReason, ClampedTarget, ExecutionReport, ExecutionSample, Outcome, PlanarPose,
-    TrackingFigures,
+    AbortReason, ClampedTarget, ExecutionReport, ExecutionSample, GraspRecord, OBJECT_MOVED_M,
+    ObjectMoved, Outcome, PlanarPose, TrackingFigures,
 };
 pub use world::{TwinWorld, WorldOptions};

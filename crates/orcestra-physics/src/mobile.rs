@@ -215,6 +215,9 @@ mod tests {
                 gains: &gains,
                 friction: 1.0,
                 exact_contacts: false,
+                mount: None,
+                link_tag_offset: 0,
+                part_tag_offset: 0,
             },
         );
         let wheels = Wheels::new(&desc, &body);

@@ -72,6 +72,26 @@ pub enum AbortReason {
         /// Which target and what the IK said.
         what: String,
     },
+    /// A gripper event's grasp was not established by the end of its dwell.
+    GraspFailed {
+        /// The object the event names.
+        object: String,
+        /// What was seen (nothing between the jaws, only one pad touches, too little force,
+        /// no seal, a tilted seal).
+        detail: String,
+    },
+    /// A held object touched something other than its robot's tool and the supports.
+    CarriedObjectCollision {
+        /// The held object.
+        object: String,
+        /// What it touched: `object:LABEL`, `robot:ID/LINK`.
+        with: String,
+    },
+    /// A held object was lost before its release (the pads stopped pressing).
+    ObjectDropped {
+        /// The object.
+        object: String,
+    },
     /// The motion did not finish in the time allowed.
     Timeout {
         /// Simulated seconds allowed.
@@ -147,4 +167,37 @@ pub struct ExecutionReport {
     pub final_goal_distance_m: Option<f64>,
     /// Samples for animation (empty unless asked for).
     pub samples: Vec<ExecutionSample>,
+    /// Grasps of this execution (and a grasp held from before it), in order.
+    pub grasps: Vec<GraspRecord>,
+    /// Dynamic objects that moved more than [`OBJECT_MOVED_M`] between the execution's start
+    /// and the report, in scene order.
+    pub objects_moved: Vec<ObjectMoved>,
+}
+
+/// Displacement above which an object counts as moved in [`ExecutionReport::objects_moved`], m.
+pub const OBJECT_MOVED_M: f64 = 1e-3;
+
+/// One grasp: when it was established and released, and how far the object slipped.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspRecord {
+    /// The object's label.
+    pub object: String,
+    /// World time the grasp was established, s.
+    pub grasped_at_s: f64,
+    /// World time it was released, s (`None`: still held at the report).
+    pub released_at_s: Option<f64>,
+    /// Largest displacement of the object's frame relative to the TCP between grasp and
+    /// release (or the report), m.
+    pub max_slip_m: f64,
+}
+
+/// A dynamic object that moved during an execution.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObjectMoved {
+    /// The object's label.
+    pub label: String,
+    /// Its world position when the execution started, m.
+    pub start_position: [f64; 3],
+    /// Its world position at the report, m.
+    pub final_position: [f64; 3],
 }

@@ -162,6 +162,22 @@ pub struct BuildSpec<'a> {
     /// humanoid set it; the skid-steer does not — its wheel contacts and go-to-goal tuning
     /// were made with recycling, and with exact wheel contacts short hops time out.
     pub exact_contacts: bool,
+    /// Mount of a tool: part 0 is then a dynamic body welded by a fixed multibody joint to
+    /// this body (the arm's tool-link part) at `body_from_root`, instead of fixed to the world.
+    pub mount: Option<Mount>,
+    /// Added to the URDF link index in the collider tags (a tool's links follow the arm's).
+    pub link_tag_offset: u16,
+    /// Added to the part index in the collider tags (a tool's parts follow the arm's).
+    pub part_tag_offset: u16,
+}
+
+/// Where a tool's root part is welded on.
+#[derive(Debug, Clone, Copy)]
+pub struct Mount {
+    /// The body carrying the tool (a multibody link of the arm).
+    pub body: RigidBodyHandle,
+    /// `body_from_root`: the tool's root link in that body's frame.
+    pub body_from_root: Isometry3<f64>,
 }
 
 /// Builds the robot's bodies, colliders and joints into `world`.
@@ -190,7 +206,8 @@ pub fn build(world: &mut PhysicsWorld, desc: &RobotDescription, spec: &BuildSpec
     let groups = robot_collision_groups(spec.robot_index);
     let mut parts = Vec::with_capacity(part_roots.len());
     for (p, &root_link) in part_roots.iter().enumerate() {
-        let fixed = p == 0 && spec.articulation != Articulation::FreeRootImpulse;
+        let fixed =
+            p == 0 && spec.articulation != Articulation::FreeRootImpulse && spec.mount.is_none();
         let world_from_part = spec.world_from_root * root_from_link[root_link];
         let (mass, mprops) = part_mass_properties(desc, &link_part, &part_from_link, p);
         let builder = if fixed {
@@ -221,8 +238,8 @@ pub fn build(world: &mut PhysicsWorld, desc: &RobotDescription, spec: &BuildSpec
                 };
                 let tag = ColliderTag::RobotLink {
                     robot: spec.robot_index,
-                    part: p as u16,
-                    link: link_id as u16,
+                    part: p as u16 + spec.part_tag_offset,
+                    link: link_id as u16 + spec.link_tag_offset,
                 };
                 let builder = if spec.exact_contacts {
                     // Pairs with hooks are never recycled; the hooks themselves are no-ops.
@@ -251,6 +268,20 @@ pub fn build(world: &mut PhysicsWorld, desc: &RobotDescription, spec: &BuildSpec
             colliders,
             fixed,
         });
+    }
+    if let (Some(mount), Some(root)) = (spec.mount, parts.first()) {
+        let weld = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+            .local_frame1(iso_to_pose(&mount.body_from_root))
+            .local_frame2(iso_to_pose(&Isometry3::identity()))
+            .contacts_enabled(false)
+            .build();
+        if world
+            .multibody_joints
+            .insert(mount.body, root.body, weld, true)
+            .is_none()
+        {
+            warnings.push("the tool could not be mounted on its link".into());
+        }
     }
     // Joints.
     let mut dofs = Vec::with_capacity(desc.dof());

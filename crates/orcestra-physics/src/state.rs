@@ -2,7 +2,7 @@
 //! for planning a replay from where a robot stands now), objects, warnings.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use orcestra_plan::{Embodiment, PlacedRobot, RobotModel};
+use orcestra_plan::{Embodiment, PlacedRobot, RobotModel, Scene};
 use orcestra_robot_model::LinkId;
 
 use crate::convert::pose_to_iso;
@@ -174,13 +174,48 @@ impl TwinWorld {
             self.robot_joint_positions(r)
         };
         Ok(PlacedRobot {
-            holding: None,
-            tool: None,
+            holding: self.robot_held_object(r),
+            tool: robot.tool.as_ref().map(|t| t.loaded.model),
             id: robot.id.clone(),
             model: robot.model.clone(),
             world_from_base,
             joint_positions,
         })
+    }
+
+    /// Simulated joint positions of the robot's tool in the tool's joint order (the jaws of a
+    /// parallel gripper, each the distance of its pad from the centre plane, m); empty
+    /// without a tool or for a tool without joints.
+    pub fn tool_joint_positions(&self, robot_id: &str) -> Result<Vec<f64>, PhysicsError> {
+        Ok(self.robot_tool_joints(self.robot_index(robot_id)?))
+    }
+
+    /// The label of the object the robot's tool holds now, if any.
+    pub fn held_object(&self, robot_id: &str) -> Result<Option<String>, PhysicsError> {
+        Ok(self.robot_held_object(self.robot_index(robot_id)?))
+    }
+
+    fn robot_held_object(&self, r: usize) -> Option<String> {
+        let held = self.robots[r].tool.as_ref()?.held.as_ref()?;
+        Some(self.objects[held.object].label.clone())
+    }
+
+    /// The scene as simulated now: the scene the world was built from with every robot
+    /// where it stands ([`TwinWorld::placed_robot`]: joints, tool, held object) and every
+    /// dynamic object at its simulated pose.
+    pub fn scene_snapshot(&self) -> Scene {
+        let mut scene = self.scene.clone();
+        for placed in &mut scene.robots {
+            if let Ok(now) = self.placed_robot(&placed.id) {
+                *placed = now;
+            }
+        }
+        for (o, object) in scene.objects.iter_mut().enumerate() {
+            if let Some(pose) = self.object_world_pose(o) {
+                object.world_from_object = pose;
+            }
+        }
+        scene
     }
 
     /// World pose of a labelled object (simulated for dynamic ones).

@@ -3,7 +3,9 @@
 
 use crate::exec::{Monitor, RouteState, Task, TrackState};
 use crate::mobile::ROUTE_SETTLE_S;
-use crate::report::{AbortReason, ExecutionReport, ExecutionSample, Outcome};
+use crate::report::{
+    AbortReason, ExecutionReport, ExecutionSample, OBJECT_MOVED_M, ObjectMoved, Outcome,
+};
 use crate::tags::ColliderTag;
 use crate::world::TwinWorld;
 
@@ -70,8 +72,11 @@ impl TwinWorld {
             let tcp = self.tcp_error(r, &t.requested_full, &q);
             t.monitor.tracker.add(&errors, tcp);
             if t.monitor.options.abort_on_collision {
-                abort = self.first_collision(r);
+                abort = self.first_collision(r, &t.gripper.allowed);
             }
+        }
+        if abort.is_none() {
+            abort = self.watch_gripper(r, t);
         }
         self.sample(r, &mut t.monitor);
         let elapsed = self.time_s - t.t0;
@@ -117,7 +122,7 @@ impl TwinWorld {
                     what: format!("the base tilts {tilt:.2} rad"),
                 });
             } else if t.monitor.options.abort_on_collision {
-                abort = self.first_collision(r);
+                abort = self.first_collision(r, &[]);
             }
         }
         self.sample(r, &mut t.monitor);
@@ -159,29 +164,42 @@ impl TwinWorld {
     fn quarantined(&self, r: usize) -> Option<String> {
         let q = self.phys.quarantine();
         let robot = &self.robots[r];
-        robot.body.parts.iter().find_map(|p| {
+        let tool_parts = robot.tool.as_ref().map_or(usize::MAX, |t| t.part_offset);
+        robot.body.parts.iter().enumerate().find_map(|(k, p)| {
             q.bodies().contains(&p.body).then(|| {
+                let link = if k >= tool_parts {
+                    p.root_link + robot.desc.links.len()
+                } else {
+                    p.root_link
+                };
                 format!(
                     "link `{}` (quarantined by the solver)",
-                    robot.desc.links[p.root_link].name
+                    self.tagged_link_name(r, link)
                 )
             })
         })
     }
 
     /// The first contact of the robot's links with something they may not touch.
-    fn first_collision(&self, r: usize) -> Option<AbortReason> {
-        self.robot_contacts(r, true)
+    fn first_collision(&self, r: usize, allowed: &[usize]) -> Option<AbortReason> {
+        self.robot_contacts(r, allowed, true)
             .into_iter()
             .next()
             .map(|(link, with)| AbortReason::Collision { link, with })
     }
 
     /// Contacts (penetrating) of the robot's links with anything but the robot itself and,
-    /// for its support parts (wheels, feet), the floor and tables: `(link, what)`. Only the
-    /// first when `first_only`.
-    pub(crate) fn robot_contacts(&self, r: usize, first_only: bool) -> Vec<(String, String)> {
+    /// for its support parts (wheels, feet), the floor and tables, and for its tool's links the
+    /// `allowed` objects (those its gripper events name): `(link, what)`. Only the first when
+    /// `first_only`.
+    pub(crate) fn robot_contacts(
+        &self,
+        r: usize,
+        allowed: &[usize],
+        first_only: bool,
+    ) -> Vec<(String, String)> {
         let robot = &self.robots[r];
+        let tool_parts = robot.tool.as_ref().map_or(usize::MAX, |t| t.part_offset);
         let mut out = Vec::new();
         for (p, part) in robot.body.parts.iter().enumerate() {
             if part.fixed {
@@ -224,12 +242,15 @@ impl TwinWorld {
                     if support && robot.support_parts.contains(&p) {
                         continue;
                     }
+                    if p >= tool_parts
+                        && matches!(other_tag, Some(ColliderTag::Object(o)) if allowed.contains(&(o as usize)))
+                    {
+                        continue;
+                    }
                     let link = match own {
-                        Some(ColliderTag::RobotLink { link, .. }) => robot
-                            .desc
-                            .links
-                            .get(link as usize)
-                            .map_or("?".to_owned(), |l| l.name.clone()),
+                        Some(ColliderTag::RobotLink { link, .. }) => {
+                            self.tagged_link_name(r, link as usize)
+                        }
                         _ => "?".to_owned(),
                     };
                     out.push((link, self.describe_collider(other_tag)));
@@ -269,6 +290,35 @@ impl TwinWorld {
             final_base_pose: base,
             final_goal_distance_m: goal.map(|g| (g[0] - base.x).hypot(g[1] - base.y)),
             samples: monitor.samples,
+            grasps: {
+                let mut g = monitor.grasps;
+                g.extend(self.open_grasp_record(r));
+                g
+            },
+            objects_moved: self.objects_moved(&monitor.object_starts),
         }
+    }
+}
+
+impl TwinWorld {
+    /// Dynamic objects that moved more than [`OBJECT_MOVED_M`] since `starts`.
+    fn objects_moved(&self, starts: &[Option<[f64; 3]>]) -> Vec<ObjectMoved> {
+        starts
+            .iter()
+            .enumerate()
+            .filter_map(|(o, start)| {
+                let start = (*start)?;
+                let now: [f64; 3] = self.object_world_pose(o)?.translation.vector.into();
+                let d = (0..3)
+                    .map(|k| (now[k] - start[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                (d > OBJECT_MOVED_M).then(|| ObjectMoved {
+                    label: self.objects[o].label.clone(),
+                    start_position: start,
+                    final_position: now,
+                })
+            })
+            .collect()
     }
 }

@@ -79,6 +79,12 @@ pub struct WorldOptions {
     /// sleeping: exact, since nothing acts on it; it wakes on contact and on every command).
     /// Robots running a task never sleep.
     pub allow_sleep: bool,
+    /// Weld a grasped object to the parallel gripper (a fixed impulse joint, kept only while
+    /// both pads press with the grasp force) instead of holding it by pad friction alone.
+    /// Default `true`: measured, pure friction let the UR3's cube slip 15 mm in a fast carry
+    /// and then lose it; welded it slips 0.27 mm (the measurement is in `crate::grasp`'s
+    /// module documentation and `tests/grasp.rs`).
+    pub grasp_weld: bool,
 }
 
 impl Default for WorldOptions {
@@ -96,6 +102,7 @@ impl Default for WorldOptions {
             urdf_dir: None,
             humanoid_impulse_joints: false,
             allow_sleep: true,
+            grasp_weld: true,
         }
     }
 }
@@ -121,6 +128,8 @@ pub(crate) struct RobotTwin {
     /// Parts allowed to touch the floor and support surfaces (wheels, feet).
     pub support_parts: Vec<usize>,
     pub task: Task,
+    /// The tool on the arm's tool link, if the scene gives it one.
+    pub tool: Option<crate::tool::ToolTwin>,
 }
 
 /// A labelled object in the world.
@@ -143,6 +152,8 @@ pub struct TwinWorld {
     pub(crate) steps: u64,
     pub(crate) options: WorldOptions,
     pub(crate) warnings: Vec<String>,
+    /// The scene the world was built from (for snapshots).
+    pub(crate) scene: Scene,
 }
 
 fn finite_iso(p: &Isometry3<f64>) -> bool {
@@ -207,6 +218,7 @@ impl TwinWorld {
             steps: 0,
             options: options.clone(),
             warnings: Vec::new(),
+            scene: scene.clone(),
         };
         world.add_floor_and_surfaces(scene)?;
         for (i, object) in scene.objects.iter().enumerate() {

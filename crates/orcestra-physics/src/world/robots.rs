@@ -109,6 +109,9 @@ impl TwinWorld {
                 // The skid-steer's wheels roll on the floor, where recycled contacts are
                 // what its go-to-goal tuning was made with.
                 exact_contacts: embodiment != Embodiment::MobileBase,
+                mount: None,
+                link_tag_offset: 0,
+                part_tag_offset: 0,
             },
         );
         for w in &body.warnings {
@@ -159,11 +162,89 @@ impl TwinWorld {
             wheels,
             support_parts,
             task: Task::Hold,
+            tool: None,
         });
         let r = self.robots.len() - 1;
         self.write_targets(r);
+        self.add_tool(r, placed)?;
         self.set_sleep_allowed(r, self.options.allow_sleep);
         Ok(())
+    }
+
+    /// Builds the tool of `placed` (if it has one) on robot `r`'s tool link, and the grasp
+    /// of the object it starts holding.
+    fn add_tool(&mut self, r: usize, placed: &PlacedRobot) -> Result<(), PhysicsError> {
+        let model_err = |source| PhysicsError::Model {
+            robot: placed.id.clone(),
+            source,
+        };
+        let Some(loaded) = ModelRegistry::shared().tool_of(placed).map_err(model_err)? else {
+            if let Some(label) = &placed.holding {
+                return Err(invalid(format!(
+                    "robot `{}` holds `{label}` but carries no tool",
+                    placed.id
+                )));
+            }
+            return Ok(());
+        };
+        let robot = &self.robots[r];
+        let flange = robot
+            .tool_chain
+            .as_ref()
+            .and_then(|c| robot.desc.link_id(c.tip_link()).ok())
+            .ok_or_else(|| {
+                invalid(format!(
+                    "robot `{}` carries a tool but has no tool link",
+                    placed.id
+                ))
+            })?;
+        let held = match &placed.holding {
+            Some(label) => Some(
+                self.objects
+                    .iter()
+                    .position(|o| &o.label == label && o.body.is_some())
+                    .ok_or_else(|| {
+                        invalid(format!(
+                            "robot `{}` holds `{label}`, which is no dynamic object of the scene",
+                            placed.id
+                        ))
+                    })?,
+            ),
+            None => None,
+        };
+        let world_from_tcp = self.world_from_link(r, flange) * loaded.flange_from_tcp;
+        let q_tool = match held {
+            Some(o) => {
+                let width = self.width_across_jaws(o, &world_from_tcp);
+                loaded.joints_at_opening(width)
+            }
+            None => loaded.open_joints(),
+        };
+        let tool = crate::tool::build_tool(self, r, loaded, flange, &q_tool);
+        self.robots[r].tool = Some(tool);
+        if let Some(o) = held {
+            self.establish(r, o);
+            let command = crate::tool::JawCommand::Close;
+            if let Some(t) = &mut self.robots[r].tool {
+                t.jaws = command;
+            }
+        }
+        self.write_jaw_targets(r);
+        Ok(())
+    }
+
+    /// Width of object `o` across the jaws (the TCP's y axis), m: its extent along that
+    /// axis (its collider's bounding box in the TCP frame).
+    fn width_across_jaws(&self, o: usize, world_from_tcp: &Isometry3<f64>) -> f64 {
+        let Some(c) = self.phys.colliders.get(self.objects[o].collider) else {
+            return 0.0;
+        };
+        let tcp_from_collider =
+            world_from_tcp.inverse() * crate::convert::pose_to_iso(c.position());
+        let aabb = c
+            .shape()
+            .compute_aabb(&crate::convert::iso_to_pose(&tcp_from_collider));
+        aabb.maxs.y - aabb.mins.y
     }
 
     /// Robot links intersecting anything but their own robot (and, for wheels and feet, the
@@ -187,6 +268,15 @@ impl TwinWorld {
                             Some(ColliderTag::Floor) | Some(ColliderTag::Surface(_)) => {
                                 robot.support_parts.contains(&p)
                             }
+                            // A tool closed on the object it starts holding.
+                            Some(ColliderTag::Object(o)) => {
+                                p >= robot.tool.as_ref().map_or(usize::MAX, |t| t.part_offset)
+                                    && robot
+                                        .tool
+                                        .as_ref()
+                                        .and_then(|t| t.held.as_ref())
+                                        .is_some_and(|h| h.object == o as usize)
+                            }
                             _ => false,
                         };
                         if skip || other_handle == c {
@@ -200,14 +290,12 @@ impl TwinWorld {
                         )
                         .is_ok_and(|i| i.intersecting);
                         if hit {
-                            let link = ColliderTag::decode(own.user_data)
-                                .and_then(|t| match t {
-                                    ColliderTag::RobotLink { link, .. } => {
-                                        robot.desc.links.get(link as usize)
-                                    }
-                                    _ => None,
-                                })
-                                .map_or("?", |l| l.name.as_str());
+                            let link = match ColliderTag::decode(own.user_data) {
+                                Some(ColliderTag::RobotLink { link, .. }) => {
+                                    self.tagged_link_name(r, link as usize)
+                                }
+                                _ => "?".to_owned(),
+                            };
                             out.push(format!(
                                 "robot `{}`: link `{link}` touches {} in the scene's configuration",
                                 robot.id,
