@@ -426,5 +426,49 @@ fn robot_colliders(robot: &PlacedRobot, out: &mut Vec<Collider>) -> Result<(), G
             });
         }
     }
+    tool_colliders(robot, &model, &world_from_links, out);
     Ok(())
+}
+
+/// The solids of the tool on an arm's flange, open, tagged as links of the robot. A tool
+/// that does not fit the robot is left out with a warning (validation refuses its plans).
+fn tool_colliders(
+    robot: &PlacedRobot,
+    model: &orcestra_robot_model::LoadedModel,
+    world_from_links: &[nalgebra::Isometry3<f64>],
+    out: &mut Vec<Collider>,
+) {
+    let tool = match orcestra_robot_model::ModelRegistry::shared().tool_of(robot) {
+        Ok(Some(tool)) => tool,
+        Ok(None) => return,
+        Err(e) => {
+            tracing::warn!(robot = %robot.id, error = %e, "tool left out of grounding");
+            return;
+        }
+    };
+    let Some(world_from_flange) = model.tool_link.and_then(|l| world_from_links.get(l)) else {
+        return;
+    };
+    let Ok(world_from_tool_links) = tool.world_link_poses(world_from_flange, &tool.open_joints())
+    else {
+        return;
+    };
+    for (id, (link, world_from_link)) in tool
+        .description
+        .links
+        .iter()
+        .zip(&world_from_tool_links)
+        .enumerate()
+    {
+        for element in tool.collision.link_shapes(id) {
+            out.push(Collider {
+                tag: ColliderTag::Robot {
+                    id: robot.id.clone(),
+                    link: link.name.clone(),
+                },
+                shape: link_shape(&element.geometry),
+                world_from_shape: pose_from_isometry(&(world_from_link * element.link_from_shape)),
+            });
+        }
+    }
 }

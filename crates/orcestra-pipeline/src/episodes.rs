@@ -30,6 +30,16 @@ pub fn plan_from_episode(
             episode.name, episode.model, robot.id, robot.model
         )));
     }
+    if robot.tool != episode.tool {
+        let name = |t: Option<orcestra_plan::ToolModel>| t.map_or("no tool", |t| t.key());
+        return Err(PipelineError::InvalidOption(format!(
+            "episode `{}` was recorded with {} on the flange, robot `{}` has {}: its waypoints are another tool centre point",
+            episode.name,
+            name(episode.tool),
+            robot.id,
+            name(robot.tool)
+        )));
+    }
     let world_from_base = robot.world_from_base;
     let motion = match &episode.waypoints {
         EpisodeWaypoints::Tcp(waypoints) => PlanMotion::ArmTcpPath {
@@ -39,7 +49,7 @@ pub fn plan_from_episode(
                 .map(|(i, w)| {
                     let p = world_from_base * Point3::from(w.position);
                     WorldTcpTarget {
-                        gripper: None,
+                        gripper: w.gripper.clone(),
                         position: [p.x, p.y, p.z],
                         orientation: w
                             .orientation
@@ -89,6 +99,8 @@ pub fn record_choices(episode: &mut Episode, preview: &crate::Preview, robot: &P
         path,
         target_joints,
         world_target_orientations,
+        world_targets,
+        world_target_actions,
         ..
     } = preview
     else {
@@ -97,6 +109,20 @@ pub fn record_choices(episode: &mut Episode, preview: &crate::Preview, robot: &P
     let EpisodeWaypoints::Tcp(waypoints) = &mut episode.waypoints else {
         return;
     };
+    if !world_target_actions.is_empty() {
+        // A grasp plan records what validation expanded it to: approach, grasp, lift,
+        // lowering, release and retreat, each with its pose and configuration.
+        record_expanded(
+            waypoints,
+            robot,
+            world_targets,
+            world_target_orientations,
+            target_joints,
+            world_target_actions,
+        );
+        episode.arm_path = *path;
+        return;
+    }
     if target_joints.len() != waypoints.len() || world_target_orientations.len() != waypoints.len()
     {
         return;
@@ -111,6 +137,33 @@ pub fn record_choices(episode: &mut Episode, preview: &crate::Preview, robot: &P
         w.orientation = Some(rotate_xyzw(&base_from_world.rotation, *o));
     }
     episode.arm_path = *path;
+}
+
+/// Replaces an episode's waypoints by a grasp plan's expanded targets (base frame).
+fn record_expanded(
+    waypoints: &mut Vec<TcpWaypoint>,
+    robot: &PlacedRobot,
+    world_targets: &[[f64; 3]],
+    orientations: &[[f64; 4]],
+    joints: &[Vec<f64>],
+    actions: &[Option<orcestra_plan::GripperAction>],
+) {
+    let n = world_targets.len();
+    if orientations.len() != n || joints.len() != n || actions.len() != n {
+        return;
+    }
+    let base_from_world = robot.world_from_base.inverse();
+    *waypoints = (0..n)
+        .map(|i| {
+            let p = base_from_world * Point3::from(world_targets[i]);
+            TcpWaypoint {
+                position: [p.x, p.y, p.z],
+                orientation: Some(rotate_xyzw(&base_from_world.rotation, orientations[i])),
+                joints: Some(joints[i].clone()),
+                gripper: actions[i].clone(),
+            }
+        })
+        .collect();
 }
 
 /// The episode a plan records on `robot` (standing where it stood when the plan was
@@ -129,7 +182,7 @@ pub fn episode_from_plan(
                 .map(|t| {
                     let p = base_from_world * Point3::from(t.position);
                     TcpWaypoint {
-                        gripper: None,
+                        gripper: t.gripper.clone(),
                         position: [p.x, p.y, p.z],
                         orientation: t
                             .orientation
@@ -169,7 +222,7 @@ pub fn episode_from_plan(
         q0
     };
     Episode {
-        tool: None,
+        tool: robot.tool,
         schema_version: Episode::SCHEMA_VERSION,
         name: name.to_owned(),
         robot_id: robot.id.clone(),

@@ -6,13 +6,16 @@
 //! that cannot be grounded keeps its place with NaN coordinates and a typed problem, so
 //! validation reports it under `grounded` with its index (and `finite` skips it).
 
+use orcestra_grasp::{GraspOptions, PlaceTarget};
 use orcestra_grounding::{
     ColliderTag, GroundedTarget, Hit, PointPolicy, SceneColliders, ground_grounding, ground_label,
 };
 use orcestra_plan::{
-    Hand, MetricPlan, PlanKind, PlanMotion, PlanSource, RejectionReason, Scene, VlmResponse,
-    WaypointTarget, WorldTcpTarget,
+    GripperAction, Hand, MetricPlan, PlanKind, PlanMotion, PlanSource, RejectionReason, Scene,
+    VlmResponse, WaypointTarget, WorldTcpTarget,
 };
+
+use orcestra_robot_model::ModelRegistry;
 
 use crate::lifecycle::{LanguageEvidence, WaypointGrounding};
 
@@ -40,6 +43,93 @@ fn object_target(scene: &Scene, target: &GroundedTarget) -> nalgebra::Point3<f64
         return object.world_grasp_point();
     }
     target.world
+}
+
+/// A grasp names its object by the scene's label: the action's label or alias, else the
+/// labelled object the waypoint grounded on.
+fn canonical_action(
+    scene: &Scene,
+    action: &GripperAction,
+    entry: &WaypointGrounding,
+) -> GripperAction {
+    let GripperAction::Grasp { object } = action else {
+        return action.clone();
+    };
+    let label = scene
+        .objects
+        .iter()
+        .find(|o| o.answers_to(object))
+        .map(|o| o.label.clone())
+        .or_else(|| {
+            let hit = entry.hit.as_str();
+            let label = hit
+                .strip_prefix("object:")
+                .or(hit.strip_prefix("known object:"))?;
+            Some(label.to_owned())
+        })
+        .unwrap_or_else(|| object.clone());
+    GripperAction::Grasp { object: label }
+}
+
+/// The object a release at waypoint `index` puts down: the last grasp before it, else what
+/// the robot holds.
+fn held_before(scene: &Scene, response: &VlmResponse, index: usize) -> Option<String> {
+    let grasped = response.plan.waypoints[..index]
+        .iter()
+        .rev()
+        .find_map(|w| match &w.gripper {
+            Some(GripperAction::Grasp { object }) => Some(object.clone()),
+            Some(GripperAction::Release) => Some(String::new()),
+            None => None,
+        });
+    match grasped {
+        Some(label) if !label.is_empty() => scene
+            .objects
+            .iter()
+            .find(|o| o.answers_to(&label))
+            .map(|o| o.label.clone())
+            .or(Some(label)),
+        Some(_) => None,
+        None => scene.robot(&response.plan.target_robot)?.holding.clone(),
+    }
+}
+
+/// Where a surface or relation target puts the held object down: the best placement's
+/// point on its support (validation then plans the placement at that point).
+fn placement_point(
+    scene: &Scene,
+    response: &VlmResponse,
+    index: usize,
+    target: &PlaceTarget<'_>,
+) -> Result<[f64; 3], RejectionReason> {
+    let robot_id = &response.plan.target_robot;
+    let robot = scene
+        .robot(robot_id)
+        .ok_or_else(|| RejectionReason::NotPlaced {
+            robot_id: robot_id.clone(),
+        })?;
+    let no_gripper = |detail: String| RejectionReason::NoGripper {
+        robot_id: robot_id.clone(),
+        detail,
+    };
+    let tool = ModelRegistry::shared()
+        .tool_of(robot)
+        .map_err(|e| no_gripper(e.to_string()))?
+        .ok_or_else(|| {
+            no_gripper("no tool is mounted (the scene's `tool` for this robot)".into())
+        })?;
+    let label =
+        held_before(scene, response, index).ok_or_else(|| RejectionReason::GripperSequence {
+            index,
+            detail: "a place target, but nothing is grasped before it".into(),
+        })?;
+    let options = GraspOptions::default();
+    let grasps = orcestra_grasp::grasp_candidates(scene, robot, &tool, &label, index, &options)?;
+    let grasp = grasps.first().ok_or_else(|| RejectionReason::NoGrasp {
+        label: label.clone(),
+        detail: "no grasp candidate".into(),
+    })?;
+    orcestra_grasp::placement_point(scene, robot, grasp, target, index, &options)
 }
 
 /// Grounds every waypoint of `response.plan` and builds the metric plan.
@@ -125,11 +215,27 @@ pub fn metric_plan_from_response(
                 entry.hit = "metric".to_owned();
                 entry.world_point = Some(*p);
             }
-            WaypointTarget::Surface(_) | WaypointTarget::Relation(_) => {
-                entry.problem = Some(RejectionReason::NotGrounded {
-                    grounding_id: String::new(),
-                    detail: "GRASP-WIP".into(),
-                });
+            WaypointTarget::Surface(id) => {
+                entry.hit = format!("surface:{id}");
+                let target = PlaceTarget::Surface(id);
+                match placement_point(scene, response, index, &target) {
+                    Ok(p) => entry.world_point = Some(p),
+                    Err(reason) => entry.problem = Some(reason),
+                }
+            }
+            WaypointTarget::Relation(relation) => {
+                let mut relation = relation.clone();
+                // A grounding id as the reference names its object.
+                if let Some(g) = response.grounding(&relation.reference) {
+                    relation.reference = g.label.clone();
+                }
+                entry.label = Some(relation.reference.clone());
+                entry.hit = format!("{} {}", relation.relation.name(), relation.reference);
+                let target = PlaceTarget::Relation(&relation);
+                match placement_point(scene, response, index, &target) {
+                    Ok(p) => entry.world_point = Some(p),
+                    Err(reason) => entry.problem = Some(reason),
+                }
             }
         }
         grounded.push(entry);
@@ -152,8 +258,9 @@ pub fn metric_plan_from_response(
             world_tcp_targets: targets
                 .iter()
                 .zip(&grounded)
-                .map(|(&position, g)| WorldTcpTarget {
-                    gripper: None,
+                .zip(&proposal.waypoints)
+                .map(|((&position, g), w)| WorldTcpTarget {
+                    gripper: w.gripper.as_ref().map(|a| canonical_action(scene, a, g)),
                     position,
                     orientation: None,
                     note: match (&g.label, &g.grounding_id) {

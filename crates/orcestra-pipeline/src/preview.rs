@@ -32,6 +32,12 @@ pub enum Preview {
         target_joints: Vec<Vec<f64>>,
         /// The tool orientation chosen at each target, world `[x, y, z, w]`.
         world_target_orientations: Vec<[f64; 4]>,
+        /// The gripper action at each target (grasp or release), if any.
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        world_target_actions: Vec<Option<orcestra_plan::GripperAction>>,
+        /// The plan's grasps: what is taken how, and where it is put down.
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        grasps: Vec<crate::feasible::grasping::PlannedGrasp>,
     },
     /// A mobile base's route and the predicted path of the go-to-goal controller.
     Base {

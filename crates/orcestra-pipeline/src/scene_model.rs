@@ -83,6 +83,16 @@ impl SceneModel {
         self.models.get(robot_id).map(|m| m.as_ref())
     }
 
+    /// The tool link (`tool0`) of a placed arm.
+    pub fn tool_link(&self, robot_id: &str) -> Option<orcestra_robot_model::LinkId> {
+        self.model(robot_id)?.tool_link
+    }
+
+    /// The base link's name of a placed robot.
+    pub fn base_link_name(&self, robot_id: &str) -> Option<String> {
+        Some(self.model(robot_id)?.base_link_name().to_owned())
+    }
+
     /// The kinematic description of a placed robot.
     pub fn description(&self, robot_id: &str) -> Option<&RobotDescription> {
         self.model(robot_id).map(|m| m.description.as_ref())

@@ -33,11 +33,21 @@ pub const SWEEP_JOINT_STEP_RAD: f64 = 0.01;
 pub const FLOOR_CLEARANCE_M: f64 = 0.001;
 
 /// The arm of a placed robot: built-in closed form or the URDF's chain.
+/// With a tool on the flange, every pose is the tool centre point's.
 pub fn arm_of(model: &SceneModel, robot: &PlacedRobot) -> Result<ArmKinematics, RejectionReason> {
+    let tool = orcestra_robot_model::ModelRegistry::shared()
+        .tool_of(robot)
+        .map_err(|e| RejectionReason::NoGripper {
+            robot_id: robot.id.clone(),
+            detail: e.to_string(),
+        })?;
     let description = model.description(&robot.id);
-    let result = match description {
-        Some(d) => ArmKinematics::from_description(&robot.model, d),
-        None => ArmKinematics::for_model(&robot.model),
+    let result = match (description, tool) {
+        (Some(d), Some(tool)) => {
+            ArmKinematics::from_description_with_tool(&robot.model, d, &tool.flange_from_tcp, "tcp")
+        }
+        (Some(d), None) => ArmKinematics::from_description(&robot.model, d),
+        (None, _) => ArmKinematics::for_model(&robot.model),
     };
     result.map_err(|e| RejectionReason::IkFailed {
         index: 0,
@@ -153,6 +163,16 @@ pub fn check(
     arm_path: ArmPath,
     planning: &PlanningOptions,
 ) -> Result<Preview, Vec<RejectionReason>> {
+    if super::grasping::has_gripper_actions(world_targets) {
+        return super::grasping::check(
+            model,
+            robot,
+            world_targets,
+            start_joints,
+            playback_rate,
+            planning,
+        );
+    }
     let query = ArmQuery {
         model,
         robot,
@@ -195,6 +215,8 @@ pub fn check(
         path_note,
         target_joints,
         world_target_orientations,
+        world_target_actions: Vec::new(),
+        grasps: Vec::new(),
     })
 }
 

@@ -17,6 +17,7 @@ use orcestra_plan::{JointTrajectory, PlacedRobot, RejectionReason};
 use orcestra_robot_model::RobotDescription;
 
 use super::arm::{SWEEP_JOINT_STEP_RAD, floor_contact};
+use super::attachments::Attachments;
 use super::sweep::{self, SweepSpec};
 use crate::scene_model::SceneModel;
 
@@ -88,6 +89,7 @@ pub struct ArmCollision<'a> {
     description: &'a RobotDescription,
     base_link: String,
     spec: SweepSpec,
+    attachments: Attachments,
 }
 
 impl<'a> ArmCollision<'a> {
@@ -126,7 +128,26 @@ impl<'a> ArmCollision<'a> {
             description,
             base_link: chain.base_link().to_owned(),
             spec,
+            attachments: Attachments::of(model, robot, q_reference)?,
         })
+    }
+
+    /// The tool and held object this predicate checks.
+    pub fn attachments(&self) -> &Attachments {
+        &self.attachments
+    }
+
+    /// The same predicate with another phase's attachments (an object held, or one the
+    /// tool may touch).
+    pub fn with_attachments(&self, attachments: Attachments) -> ArmCollision<'a> {
+        ArmCollision {
+            model: self.model,
+            robot: self.robot,
+            description: self.description,
+            base_link: self.base_link.clone(),
+            spec: self.spec.clone(),
+            attachments,
+        }
     }
 
     /// The first collision of the arm standing at `q` (reported at path sample `sample`):
@@ -156,6 +177,12 @@ impl<'a> ArmCollision<'a> {
             sample,
             clearance,
         ) {
+            return Some(reason);
+        }
+        if let Some(reason) = self
+            .attachments
+            .check(self.model, self.robot, &poses, sample, clearance)
+        {
             return Some(reason);
         }
         let floor = orcestra_plan::Floor {

@@ -16,7 +16,9 @@
 pub mod arm;
 pub mod arm_plan;
 mod arm_reasons;
+pub mod attachments;
 pub mod base;
+pub mod grasping;
 pub mod humanoid;
 mod sweep;
 

@@ -13,6 +13,7 @@ use crate::scene_model::SceneModel;
 /// Which links to check against the scene and which pairs against each other. Nothing may
 /// touch: the physics twin aborts on any contact of a moving link, so validation predicts
 /// exactly that.
+#[derive(Debug, Clone)]
 pub struct SweepSpec {
     /// Links checked against the scene (the moving ones).
     pub moving_links: Vec<LinkId>,
