@@ -3,10 +3,13 @@
 //! face, always top-down (the TCP's z along world −z).
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use orcestra_plan::{LabelledObject, ObjectShape, PlacedRobot, RejectionReason, Scene, yaw_of};
-use orcestra_robot_model::{LoadedTool, ParallelJaw, ToolKind, VacuumPlate, carry_capacity_kg};
+use orcestra_robot_model::{
+    LoadedTool, ModelRegistry, ParallelJaw, ToolKind, VacuumPlate, carry_capacity_kg,
+};
 use tracing::debug;
 
 use crate::footprint::{is_upright, object_vertical_range};
@@ -51,6 +54,26 @@ impl Grasp {
     /// Whether a parallel gripper holds the object (not a vacuum plate).
     pub fn is_parallel(&self) -> bool {
         self.style != GraspStyle::VacuumTop
+    }
+
+    /// The object's frame at the grasp: `world_from_tcp · tcp_from_object`.
+    pub fn world_from_object(&self) -> Isometry3<f64> {
+        self.world_from_tcp * self.tcp_from_object
+    }
+}
+
+/// The catalogue tool on `robot`'s flange, loaded through the shared registry:
+/// `NoGripper` when none is mounted or it does not fit the arm (a humanoid, a mobile
+/// base, too heavy for the payload).
+pub fn robot_tool(robot: &PlacedRobot) -> Result<Arc<LoadedTool>, RejectionReason> {
+    let no_gripper = |detail: String| RejectionReason::NoGripper {
+        robot_id: robot.id.clone(),
+        detail,
+    };
+    match ModelRegistry::shared().tool_of(robot) {
+        Ok(Some(tool)) => Ok(tool),
+        Ok(None) => Err(no_gripper("no tool mounted".to_owned())),
+        Err(e) => Err(no_gripper(e.to_string())),
     }
 }
 
@@ -153,8 +176,10 @@ impl Context<'_> {
     }
 
     /// The jaw axes of the object's shape, in preference order, and the grasp's xy
-    /// in the object frame.
-    fn jaw_axes(&self) -> (Vec<JawAxis>, Vector2<f64>) {
+    /// in the object frame: across a tool's handle, across an oblong box's narrow side
+    /// (its wide side when the narrow one is thinner than `min_width_m`), across both sides
+    /// of a square-ish box, four diameters of a cylinder or a sphere.
+    fn jaw_axes(&self, min_width_m: f64) -> (Vec<JawAxis>, Vector2<f64>) {
         let object = self.object;
         let yaw = yaw_of(&object.world_from_object);
         let axis = |angle: f64, width_m: f64, style| JawAxis {
@@ -188,6 +213,9 @@ impl Context<'_> {
                         ..narrow
                     };
                     (vec![handle], at)
+                } else if long > 1.2 * short + 1e-9 && narrow.width_m < min_width_m {
+                    // A plate on its edge, too thin to close on: across its face instead.
+                    (vec![wide], Vector2::zeros())
                 } else if long > 1.2 * short + 1e-9 {
                     let across = JawAxis {
                         style: GraspStyle::AcrossNarrowSide,
@@ -275,21 +303,27 @@ impl Context<'_> {
 
     fn parallel(&self, jaw: &ParallelJaw) -> Result<Vec<Grasp>, RejectionReason> {
         let o = self.options;
-        let (axes, at_object) = self.jaw_axes();
+        let (axes, at_object) = self.jaw_axes(jaw.min_width_m);
         let at =
             self.object.world_from_object * nalgebra::Point3::new(at_object.x, at_object.y, 0.0);
         let at_xy = Vector2::new(at.x, at.y);
         let tcp_z = self.parallel_tcp_height(jaw)?;
-        let narrowest = axes.iter().map(|a| a.width_m).fold(f64::INFINITY, f64::min);
-        if narrowest < jaw.min_width_m {
+        // Axes too thin for the jaws drop out; all of them thin: nothing to hold.
+        let thinnest = axes.iter().map(|a| a.width_m).fold(f64::INFINITY, f64::min);
+        let axes: Vec<&JawAxis> = axes
+            .iter()
+            .filter(|a| a.width_m >= jaw.min_width_m)
+            .collect();
+        if axes.is_empty() {
             return Err(self.no_grasp(format!(
                 "too thin for the jaws: {:.1} mm, they hold from {:.1} mm",
-                narrowest * 1000.0,
+                thinnest * 1000.0,
                 jaw.min_width_m * 1000.0
             )));
         }
+        let narrowest = axes.iter().map(|a| a.width_m).fold(f64::INFINITY, f64::min);
         let mut groups: Vec<(usize, f64, Grasp)> = Vec::new();
-        for axis in &axes {
+        for axis in axes {
             let wanted = axis.width_m + 2.0 * o.jaw_clearance_m;
             let opening = if wanted <= jaw.stroke_m + 1e-12 {
                 wanted

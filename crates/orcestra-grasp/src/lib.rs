@@ -17,7 +17,7 @@ pub mod relation;
 mod support;
 
 pub use footprint::Footprint;
-pub use grasp::{Grasp, GraspStyle, grasp_candidates};
+pub use grasp::{Grasp, GraspStyle, find_object, grasp_candidates, robot_tool};
 pub use placement::{PlaceTarget, Placement, placement_candidates, placement_point};
 pub use relation::{RelationFrame, relation_frame};
 

@@ -44,14 +44,14 @@ impl RelationFrame {
     pub fn forward_xy(&self) -> Vector2<f64> {
         let r = self.world_from_viewer.rotation;
         if self.from_camera {
-            // Looking along z; a camera looking straight down has the image's up (−y) ahead.
-            let ahead = horizontal(r * Vector3::z())
-                .or_else(|| horizontal(r * -Vector3::y()))
-                .unwrap_or_else(Vector2::y);
-            if let Some(right) = horizontal(r * Vector3::x()) {
-                return Vector2::new(-right.y, right.x);
+            // up × right; a camera rolled on its side falls back on where it looks (its z,
+            // or the image's up, −y, when it looks straight down).
+            match horizontal(r * Vector3::x()) {
+                Some(right) => Vector2::new(-right.y, right.x),
+                None => horizontal(r * Vector3::z())
+                    .or_else(|| horizontal(r * -Vector3::y()))
+                    .unwrap_or_else(Vector2::y),
             }
-            ahead
         } else {
             let right = self.right_xy();
             Vector2::new(-right.y, right.x)

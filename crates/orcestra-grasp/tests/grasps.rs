@@ -244,3 +244,52 @@ fn an_oblong_box_is_grasped_across_its_narrow_side_only() {
     // The two are the jaws' symmetric yaws: x axes opposite.
     assert!((axis(&all[0], 0) + axis(&all[1], 0)).norm() < 1e-9);
 }
+
+#[test]
+fn the_tool_of_a_robot_comes_from_the_registry_or_is_refused() {
+    let scene = pick_place_scene();
+    let ur3 = scene.robot("ur3").unwrap();
+    let tool = orcestra_grasp::robot_tool(ur3).unwrap();
+    assert_eq!(tool.model, orcestra_plan::ToolModel::ParallelGripper85);
+    match orcestra_grasp::robot_tool(scene.robot("scout").unwrap()) {
+        Err(RejectionReason::NoGripper { robot_id, detail }) => {
+            assert_eq!(robot_id, "scout");
+            assert!(detail.contains("no tool"), "{detail}");
+        }
+        other => panic!("expected NoGripper, got {other:?}"),
+    }
+    // A gripper on the mobile base does not fit: refused with the registry's reason.
+    let mut scout = scene.robot("scout").unwrap().clone();
+    scout.tool = Some(orcestra_plan::ToolModel::ParallelGripper85);
+    assert!(matches!(
+        orcestra_grasp::robot_tool(&scout),
+        Err(RejectionReason::NoGripper { .. })
+    ));
+}
+
+#[test]
+fn a_thin_upright_plate_is_held_across_its_wide_side_not_its_thin_one() {
+    let (mut scene, robot, tool) = setup("ur3");
+    // 3 mm × 60 mm × 8 cm: too thin across x, 60 mm across y fits.
+    scene.objects[0].shape = ObjectShape::Box {
+        half_extents: [0.0015, 0.03, 0.04],
+    };
+    scene.objects[0].world_from_object.translation.z = 0.79;
+    let all = grasp_candidates(
+        &scene,
+        &robot,
+        &tool,
+        "orange cube",
+        0,
+        &GraspOptions::default(),
+    )
+    .unwrap();
+    assert!(all.iter().all(|g| (g.object_width_m - 0.06).abs() < 1e-9));
+    scene.objects[0].shape = ObjectShape::Box {
+        half_extents: [0.0015, 0.0015, 0.04],
+    };
+    assert!(matches!(
+        grasp_candidates(&scene, &robot, &tool, "orange cube", 0, &GraspOptions::default()),
+        Err(RejectionReason::NoGrasp { detail, .. }) if detail.contains("too thin")
+    ));
+}

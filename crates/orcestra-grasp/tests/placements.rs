@@ -325,3 +325,51 @@ fn the_crate_goes_on_stand_b_and_unknown_references_are_named() {
         })
     );
 }
+
+#[test]
+fn relations_in_the_robot_frame_go_right_behind_in_front_and_next_to() {
+    let mut scene = pick_place_scene();
+    scene.camera = None;
+    let (robot, grasp) = first_grasp(&scene, "ur3", "orange cube");
+    let box_centre = Vector2::new(0.25, -0.02);
+    // (relation, expected centre): the box's half side + 5 cm + the cube's 2.5 cm.
+    let cases = [
+        (SpatialRelation::RightOf, Vector2::new(0.25, -0.02 - 0.125)),
+        (SpatialRelation::Behind, Vector2::new(0.25 + 0.135, -0.02)),
+        (
+            SpatialRelation::InFrontOf,
+            Vector2::new(0.25 - 0.135, -0.02),
+        ),
+    ];
+    for (relation, expected) in cases {
+        let target = RelationTarget {
+            relation,
+            reference: "black box".to_owned(),
+            distance_m: None,
+        };
+        let placements = place(&scene, &robot, &grasp, PlaceTarget::Relation(&target)).unwrap();
+        let t = placements[0].world_from_object.translation.vector;
+        assert!((t.xy() - expected).norm() < 1e-9, "{relation:?}: {t}");
+        assert_eq!(placements[0].support, "surface:table_a");
+    }
+    // Next to: from the box towards the UR3's base at (0, 0.25).
+    let next_to = RelationTarget {
+        relation: SpatialRelation::NextTo,
+        reference: "black box".to_owned(),
+        distance_m: None,
+    };
+    let placements = place(&scene, &robot, &grasp, PlaceTarget::Relation(&next_to)).unwrap();
+    let t = placements[0].world_from_object.translation.vector.xy();
+    let towards = (Vector2::new(0.0, 0.25) - box_centre).normalize();
+    let offset = t - box_centre;
+    assert!((offset.normalize() - towards).norm() < 1e-9);
+    let black_box = scene
+        .objects
+        .iter()
+        .find(|o| o.label == "black box")
+        .unwrap();
+    let shape = object_shape(&scene, "orange cube");
+    let gap = object_footprint(black_box)
+        .distance_to(&shape_footprint(&shape, &placements[0].world_from_object));
+    assert!(gap >= 0.05 - 1e-9, "at least the default 5 cm clear: {gap}");
+}
