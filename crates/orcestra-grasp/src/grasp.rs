@@ -12,6 +12,7 @@ use orcestra_robot_model::{
 };
 use tracing::debug;
 
+use crate::clearance::{first_hit, tool_solids};
 use crate::footprint::{is_upright, object_vertical_range};
 use crate::{GraspOptions, MIN_PAD_OVERLAP_M};
 
@@ -148,8 +149,49 @@ pub fn grasp_candidates(
         ToolKind::ParallelJaw(jaw) => ctx.parallel(jaw)?,
         ToolKind::Vacuum(plate) => ctx.vacuum(plate)?,
     };
+    let grasps = with_room_for_the_tool(scene, tool, object, grasps, options)?;
     debug!(object = %object.label, count = grasps.len(), "grasp candidates");
     Ok(grasps)
+}
+
+/// The grasps whose tool (jaws open, swept up along the approach) hits no other object;
+/// `NoGrasp` naming the object in the way when none is left.
+fn with_room_for_the_tool(
+    scene: &Scene,
+    tool: &LoadedTool,
+    object: &LabelledObject,
+    grasps: Vec<Grasp>,
+    options: &GraspOptions,
+) -> Result<Vec<Grasp>, RejectionReason> {
+    let mut in_the_way = None;
+    let free: Vec<Grasp> = grasps
+        .into_iter()
+        .filter(|g| {
+            let solids = tool_solids(
+                tool,
+                &g.world_from_tcp,
+                g.approach_opening_m,
+                options.approach_m,
+            );
+            match first_hit(scene, &solids, &[object.label.as_str()]) {
+                Some(other) => {
+                    in_the_way.get_or_insert_with(|| other.label.clone());
+                    false
+                }
+                None => true,
+            }
+        })
+        .collect();
+    match in_the_way {
+        Some(other) if free.is_empty() => Err(RejectionReason::NoGrasp {
+            label: object.label.clone(),
+            detail: format!(
+                "the {} would hit `{other}` on every approach",
+                tool.model.display_name()
+            ),
+        }),
+        _ => Ok(free),
+    }
 }
 
 /// A horizontal axis the jaws may close across.

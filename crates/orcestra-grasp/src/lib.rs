@@ -10,6 +10,7 @@
 
 #![warn(missing_docs)]
 
+pub mod clearance;
 pub mod footprint;
 pub mod grasp;
 pub mod placement;

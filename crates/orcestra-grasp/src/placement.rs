@@ -3,16 +3,18 @@
 //! point, anywhere free on a surface, or by a spatial relation to another object.
 
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use orcestra_plan::{
     DEFAULT_RELATION_GAP_M, LabelledObject, PlacedRobot, RejectionReason, RelationTarget, Scene,
     SpatialRelation,
 };
-use orcestra_robot_model::nominal_body;
+use orcestra_robot_model::{LoadedTool, ModelRegistry, nominal_body};
 use tracing::debug;
 
 use crate::GraspOptions;
+use crate::clearance::{first_hit, tool_solids};
 use crate::footprint::{
     object_footprint, object_vertical_range, shape_footprint, vertical_half_height,
 };
@@ -88,6 +90,7 @@ pub fn placement_candidates(
         object,
         options,
         world_from_object_at_grasp: grasp.world_from_tcp * grasp.tcp_from_object,
+        tool: ModelRegistry::shared().tool_of(robot).ok().flatten(),
     };
     let placements = match target {
         PlaceTarget::Point(p) => ctx.at_point(p, &YAW_TURNS),
@@ -133,6 +136,8 @@ struct Placer<'a> {
     object: &'a LabelledObject,
     options: &'a GraspOptions,
     world_from_object_at_grasp: Isometry3<f64>,
+    /// The robot's tool, when it has one: checked for room at the release.
+    tool: Option<Arc<LoadedTool>>,
 }
 
 impl Placer<'_> {
@@ -200,6 +205,23 @@ impl Placer<'_> {
             });
         }
         let world_from_tcp = world_from_object * self.grasp.tcp_from_object.inverse();
+        if let Some(tool) = &self.tool {
+            // The jaws open to the approach width at the release and retreat straight up.
+            let solids = tool_solids(
+                tool,
+                &world_from_tcp,
+                self.grasp.approach_opening_m,
+                o.approach_m,
+            );
+            let mut skip = vec![self.object.label.as_str()];
+            skip.extend(support_label);
+            if let Some(other) = first_hit(self.scene, &solids, &skip) {
+                return Err(RejectionReason::PlacementBlocked {
+                    label: self.label(),
+                    blocked_by: other.label.clone(),
+                });
+            }
+        }
         Ok(Placement {
             support: support.key(),
             world_from_object,

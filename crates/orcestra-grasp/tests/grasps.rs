@@ -293,3 +293,38 @@ fn a_thin_upright_plate_is_held_across_its_wide_side_not_its_thin_one() {
         Err(RejectionReason::NoGrasp { detail, .. }) if detail.contains("too thin")
     ));
 }
+
+#[test]
+fn a_neighbour_in_the_way_of_the_open_jaws_rules_out_that_axis() {
+    let (mut scene, robot, tool) = setup("ur3");
+    let options = GraspOptions::default();
+    // The green cube 2 cm beside the orange one along x: the open pads (35 mm + 12 mm
+    // thick from the centre) would reach into it when closing along x.
+    let green = scene
+        .objects
+        .iter()
+        .position(|o| o.label == "green cube")
+        .unwrap();
+    scene.objects[green].world_from_object.translation.vector = Vector3::new(0.39, 0.18, 0.775);
+    let all = grasp_candidates(&scene, &robot, &tool, "orange cube", 0, &options).unwrap();
+    assert_eq!(all.len(), 2);
+    for g in &all {
+        assert!(
+            axis(g, 1).x.abs() < 1e-9,
+            "jaws close along y: {}",
+            axis(g, 1)
+        );
+    }
+    // Boxed in on both axes: no grasp, and the reason names what is in the way.
+    let mut blocker = scene.objects[green].clone();
+    blocker.label = "blocker".to_owned();
+    blocker.aliases.clear();
+    blocker.world_from_object.translation.vector = Vector3::new(0.32, 0.25, 0.775);
+    scene.objects.push(blocker);
+    match grasp_candidates(&scene, &robot, &tool, "orange cube", 0, &options) {
+        Err(RejectionReason::NoGrasp { detail, .. }) => {
+            assert!(detail.contains("would hit"), "{detail}")
+        }
+        other => panic!("expected NoGrasp, got {other:?}"),
+    }
+}

@@ -373,3 +373,25 @@ fn relations_in_the_robot_frame_go_right_behind_in_front_and_next_to() {
         .distance_to(&shape_footprint(&shape, &placements[0].world_from_object));
     assert!(gap >= 0.05 - 1e-9, "at least the default 5 cm clear: {gap}");
 }
+
+#[test]
+fn the_open_jaws_at_the_release_turn_the_placement_away_from_a_neighbour() {
+    let scene = pick_place_scene();
+    let (robot, grasp) = first_grasp(&scene, "ur3", "orange cube");
+    let jaws = |p: &Placement| p.world_from_tcp.rotation * Vector3::y();
+    // The first grasp's jaws close along world y.
+    assert!((grasp.world_from_tcp.rotation * Vector3::y()).x.abs() < 1e-9);
+    // 1.5 cm from the green cube along y: the cube clears the 1 cm gap, but the jaws opening
+    // along y would reach into the green cube; turned a quarter they open along x.
+    let placements = place(
+        &scene,
+        &robot,
+        &grasp,
+        PlaceTarget::Point([0.15, 0.485, 0.75]),
+    )
+    .unwrap();
+    assert_eq!(placements.len(), 2);
+    for p in &placements {
+        assert!(jaws(p).y.abs() < 1e-9, "jaws along x: {}", jaws(p));
+    }
+}
