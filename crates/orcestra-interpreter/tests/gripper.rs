@@ -483,3 +483,84 @@ fn unknown_and_ambiguous_references_name_the_candidates() {
     let why = reason_on(&scene, "put the hammer next to the hammer");
     assert!(why.contains("hammer"), "{why}");
 }
+
+#[test]
+fn sequences_merge_pick_and_place_and_chain_relocations() {
+    let scene = pick_place_scene();
+    let r = ok_on(&scene, "pick up the orange cube and put it on table b").response;
+    assert_eq!(r.intent.action, IntentAction::Relocate);
+    assert_eq!(r.plan.waypoints.len(), 2);
+    assert_eq!(r.plan.waypoints[0].gripper, grasp("orange cube"));
+    assert_release(&r, &r.plan.waypoints[1], Dest::Surface("table_b"), "merge");
+    let r = ok_on(
+        &scene,
+        "pick up the orange cube, then put it left of the cup",
+    )
+    .response;
+    assert_eq!(r.plan.waypoints.len(), 2);
+    assert_release(
+        &r,
+        &r.plan.waypoints[1],
+        Dest::Rel(LeftOf, "blue cup", None),
+        "then",
+    );
+    let r = ok_on(&scene, "put the orange cube and the red ball on table b").response;
+    let actions: Vec<(String, Option<&str>)> = r
+        .plan
+        .waypoints
+        .iter()
+        .map(|w| {
+            (
+                named_or_surface(&r, &w.target),
+                w.gripper.as_ref().map(|g| g.name()),
+            )
+        })
+        .collect();
+    assert_eq!(
+        actions,
+        [
+            ("orange cube".to_owned(), Some("grasp")),
+            ("table_b".to_owned(), Some("release")),
+            ("red ball".to_owned(), Some("grasp")),
+            ("table_b".to_owned(), Some("release")),
+        ]
+    );
+    // Motion with a relation word is still a plain approach (no gripper).
+    let r = ok_on(&scene, "move the gripper to the left of the hammer").response;
+    assert_eq!(r.intent.action, IntentAction::MoveTo);
+    assert_eq!(waypoint_labels(&r), ["hammer"]);
+    assert!(r.plan.waypoints.iter().all(|w| w.gripper.is_none()));
+}
+
+fn named_or_surface(r: &VlmResponse, target: &WaypointTarget) -> String {
+    match target {
+        WaypointTarget::Surface(id) => id.clone(),
+        other => named(r, other),
+    }
+}
+
+#[test]
+fn relocations_prefer_a_robot_with_a_tool_that_reaches() {
+    // A second UR3 with the gripper where the first stands; the first loses its gripper.
+    let mut scene = pick_place_scene();
+    let mut twin = scene.robots[0].clone();
+    twin.id = "ur3_twin".into();
+    scene.robots[0].tool = None;
+    scene.robots.push(twin);
+    let r = ok_on(&scene, "move the orange cube to table b").response;
+    assert_eq!(r.plan.target_robot, "ur3_twin");
+    assert_eq!(r.plan.waypoints.len(), 2);
+    let r = ok_on(&scene, "pick up the red ball").response;
+    assert_eq!(r.plan.target_robot, "ur3_twin");
+    assert_eq!(r.intent.action, IntentAction::Pick);
+    // Motion has no preference: the tie goes to the first in the scene.
+    let r = ok_on(&scene, "move the gripper to the orange cube").response;
+    assert_eq!(r.plan.target_robot, "ur3");
+    // The crate is beyond both UR3s: the KR 600 with its vacuum plate carries it.
+    let r = ok_on(&scene, "put the blue crate on stand b").response;
+    assert_eq!(r.plan.target_robot, "kr600");
+    // Naming the robot without a tool keeps the tool-less path.
+    let r = ok_on(&scene, "ur3, move the orange cube to table b").response;
+    assert_eq!(r.plan.target_robot, "ur3");
+    assert_eq!(r.plan.waypoints.len(), 5);
+}
