@@ -14,11 +14,13 @@
 //!   `a_friction_grasp_is_measured_against_the_weld`): the UR3 carries the 50 g orange cube
 //!   from table_a to table_b with full-speed joint moves (500 Hz, one substep, 4 PGS
 //!   iterations, pads μ = 1.0 pressing 60 N each: 120 N of static friction against 0.5 N
-//!   of weight). With pure friction the cube slid 15.2 mm relative to the TCP during the
-//!   fast carry and the pads then lost it (an [`AbortReason::ObjectDropped`] 0.38 m short of
-//!   the placement): the one-substep PGS solve does not hold a stiff two-sided friction
-//!   grip against the arm's accelerations. Welded, the largest slip is 0.27 mm (the weld's
-//!   own compliance) and the cube lands 0.6 mm from the plan. So the weld is the default
+//!   of weight). With pure friction the cube slid 15.2 mm relative to the TCP and the pads
+//!   then lost it (an [`AbortReason::ObjectDropped`] 0.38 m short of the placement) — and
+//!   not only in the fast carry: at half and a quarter of the speed it slid 14.9 and
+//!   14.8 mm and was lost during the lift. The one-substep, 4-iteration PGS solve does not
+//!   hold a two-sided friction grip between multibody pads. Welded, the largest slip is
+//!   0.27–0.28 mm at all three speeds (the weld's own compliance) and the cube lands 0.6,
+//!   1.4 and 1.7 mm from the plan. So the weld is the default
 //!   ([`WorldOptions::grasp_weld`]); it still only exists while the pads really press, so
 //!   a grasp the jaws could not make is never made up by the weld.
 //! - Vacuum plate: established when a collider of the plate touches the object (contact
@@ -92,6 +94,10 @@ impl TwinWorld {
         events: &[GripperEvent],
     ) -> Result<GripperTask, String> {
         let mut task = GripperTask::default();
+        // A held object may be touched by the tool, events or not (its pads press on it).
+        if let Some(h) = self.robots[r].tool.as_ref().and_then(|t| t.held.as_ref()) {
+            task.allowed.push(h.object);
+        }
         if events.is_empty() {
             return Ok(task);
         }
@@ -124,12 +130,6 @@ impl TwinWorld {
             };
             task.objects.push(object);
             task.phases.push(EventPhase::Pending);
-        }
-        // A held object may be touched by the tool too (its release).
-        if let Some(h) = self.robots[r].tool.as_ref().and_then(|t| t.held.as_ref())
-            && !task.allowed.contains(&h.object)
-        {
-            task.allowed.push(h.object);
         }
         task.events = sorted;
         Ok(task)
@@ -211,9 +211,17 @@ impl TwinWorld {
             };
         }
         let target = self.objects[object].collider;
+        let weight_n = self.object_mass(object) * self.gravity_n_per_kg();
         match &tool.loaded.kind {
             ToolKind::ParallelJaw(jaw) => {
                 let need = GRASP_FORCE_FRACTION * jaw.grip_force_n;
+                // Two pads of friction μ pressing with the grip force hold at most this.
+                let hold_n = 2.0 * jaw.pad_friction * jaw.grip_force_n;
+                if weight_n > hold_n {
+                    return Err(format!(
+                        "its weight of {weight_n:.1} N exceeds the {hold_n:.1} N the pads hold"
+                    ));
+                }
                 let f = [
                     self.contact_force(&tool.pads[0], target),
                     self.contact_force(&tool.pads[1], target),
@@ -229,6 +237,12 @@ impl TwinWorld {
                 }
             }
             ToolKind::Vacuum(plate) => {
+                let capacity_n = plate.capacity_kg * self.gravity_n_per_kg();
+                if weight_n > capacity_n {
+                    return Err(format!(
+                        "its weight of {weight_n:.1} N exceeds the plate's {capacity_n:.1} N"
+                    ));
+                }
                 let sealed = tool.root_colliders.iter().any(|&c| {
                     self.phys
                         .narrow_phase
@@ -265,6 +279,19 @@ impl TwinWorld {
             .map(|n| (-approach).dot(&n))
             .fold(-1.0, f64::max);
         Some(best.clamp(-1.0, 1.0).acos())
+    }
+
+    /// Mass of a dynamic object, kg (0 for a fixed one).
+    fn object_mass(&self, object: usize) -> f64 {
+        self.objects[object]
+            .body
+            .and_then(|b| self.phys.bodies.get(b))
+            .map_or(0.0, |b| b.mass())
+    }
+
+    /// Magnitude of the world's gravity, m/s².
+    fn gravity_n_per_kg(&self) -> f64 {
+        nalgebra::Vector3::from(self.options.gravity).norm()
     }
 
     pub(crate) fn object_world_pose(&self, object: usize) -> Option<Isometry3<f64>> {

@@ -202,6 +202,8 @@ fn assert_moved(
 fn ur3_moves_the_orange_cube_to_table_b() {
     let scene = pick_place_scene();
     let mut world = TwinWorld::from_scene(&scene).unwrap();
+    // Both tools are built touching nothing.
+    assert!(world.warnings().is_empty(), "{:?}", world.warnings());
     // The jaws start open.
     let jaws = world.tool_joint_positions("ur3").unwrap();
     assert_eq!(jaws.len(), 2);
@@ -475,11 +477,25 @@ fn a_robot_that_starts_holding_the_cube_places_it() {
     let jaws = world.tool_joint_positions("ur3").unwrap();
     assert!(jaws.iter().all(|j| (j - 0.025).abs() < 1e-3), "{jaws:?}");
     let [x1, y1, z1] = CUBE_TO;
+    // First a plain move without gripper events: the pads keep pressing on the held cube,
+    // which is no collision.
+    let above = top_down(x1, y1, z1 + 0.10, 0.0);
+    let carry = program(&scene, "ur3", &[Step::To(above)], 1.0);
+    let report = world.execute_joint_trajectory("ur3", &carry).unwrap();
+    assert_eq!(report.outcome, Outcome::Completed, "{report:#?}");
+    assert_eq!(world.held_object("ur3").unwrap().as_deref(), Some(CUBE));
+    assert_eq!(report.grasps.len(), 1);
+    assert_eq!(report.grasps[0].released_at_s, None);
+    let cube_z = world.object_pose(CUBE).unwrap().translation.z;
+    assert!(
+        (cube_z - (z1 + 0.10)).abs() < 0.005,
+        "the cube at z = {cube_z}"
+    );
+    scene.robots[0].joint_positions = world.joint_positions("ur3").unwrap();
     let traj = program(
         &scene,
         "ur3",
         &[
-            Step::To(top_down(x1, y1, z1 + 0.10, 0.0)),
             Step::To(top_down(x1, y1, z1 + 0.003, 0.0)),
             Step::Dwell(GripperAction::Release),
             Step::To(top_down(x1, y1, z1 + 0.10, 0.0)),
@@ -494,5 +510,40 @@ fn a_robot_that_starts_holding_the_cube_places_it() {
     let placed = world.object_pose(CUBE).unwrap();
     let error = (placed.translation.vector - Vector3::from(CUBE_TO)).norm();
     assert!(error < 0.02, "placed {error} m from the plan");
+    assert_eq!(world.held_object("ur3").unwrap(), None);
+}
+
+#[test]
+fn a_cube_too_heavy_for_the_pads_friction_is_not_grasped() {
+    let mut scene = pick_place_scene();
+    // 20 kg: 196 N against the 2 × 1.0 × 60 N the pads hold.
+    scene
+        .objects
+        .iter_mut()
+        .find(|o| o.label == CUBE)
+        .unwrap()
+        .mass = Some(20.0);
+    let mut world = TwinWorld::from_scene(&scene).unwrap();
+    let [x0, y0, z0] = CUBE_FROM;
+    let traj = program(
+        &scene,
+        "ur3",
+        &[
+            Step::To(top_down(x0, y0, z0 + 0.10, 0.0)),
+            Step::To(top_down(x0, y0, z0, 0.0)),
+            grasp(CUBE),
+        ],
+        1.0,
+    );
+    let report = world.execute_joint_trajectory("ur3", &traj).unwrap();
+    match &report.outcome {
+        Outcome::Aborted {
+            reason: AbortReason::GraspFailed { object, detail },
+        } => {
+            assert_eq!(object, CUBE);
+            assert!(detail.contains("weight"), "{detail}");
+        }
+        other => panic!("expected a failed grasp, got {other:?}"),
+    }
     assert_eq!(world.held_object("ur3").unwrap(), None);
 }
