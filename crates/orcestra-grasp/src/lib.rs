@@ -7,6 +7,21 @@
 //! collisions of the arm are the kinematics' and validation's business. World frame z up,
 //! metres, radians. Grasps are top-down (the TCP's z points along world −z); the held
 //! object keeps its pose relative to the TCP (`tcp_from_object`) until it is released.
+//!
+//! ```
+//! use orcestra_grasp::{GraspOptions, PlaceTarget, grasp_candidates, placement_point, robot_tool};
+//!
+//! let scene = orcestra_plan::pick_place_scene();
+//! let ur3 = scene.robot("ur3").unwrap();
+//! let tool = robot_tool(ur3).unwrap();
+//! let options = GraspOptions::default();
+//! let grasps = grasp_candidates(&scene, ur3, &tool, "orange cube", 0, &options).unwrap();
+//! // Top-down across the 5 cm cube, the jaws opening to 7 cm on the approach.
+//! assert!((grasps[0].approach_opening_m - 0.07).abs() < 1e-9);
+//! let on_table_b = PlaceTarget::Surface("table_b");
+//! let [_, _, z] = placement_point(&scene, ur3, &grasps[0], &on_table_b, 1, &options).unwrap();
+//! assert!((z - 0.75).abs() < 1e-9, "on the table top");
+//! ```
 
 #![warn(missing_docs)]
 

@@ -389,12 +389,19 @@ impl Placer<'_> {
         relation: &RelationTarget,
         index: usize,
     ) -> Result<Vec<Placement>, RejectionReason> {
-        let reference = find_object(self.scene, &relation.reference).ok_or_else(|| {
-            RejectionReason::UnknownObject {
+        let Some(reference) = find_object(self.scene, &relation.reference) else {
+            // "On table_b": a surface id as the reference of `on` is that surface.
+            let id = relation.reference.trim();
+            if relation.relation == SpatialRelation::On
+                && self.scene.surfaces.iter().any(|s| s.id == id)
+            {
+                return self.on_surface(id);
+            }
+            return Err(RejectionReason::UnknownObject {
                 index,
                 label: relation.reference.clone(),
-            }
-        })?;
+            });
+        };
         let t = reference.world_from_object.translation.vector;
         if reference.label == self.object.label {
             return Err(self.unsupported([t.x, t.y, t.z], "relative to itself".to_owned()));

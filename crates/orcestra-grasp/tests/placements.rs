@@ -395,3 +395,26 @@ fn the_open_jaws_at_the_release_turn_the_placement_away_from_a_neighbour() {
         assert!(jaws(p).y.abs() < 1e-9, "jaws along x: {}", jaws(p));
     }
 }
+
+#[test]
+fn on_a_surface_id_is_anywhere_free_on_that_surface() {
+    let scene = pick_place_scene();
+    let (robot, grasp) = first_grasp(&scene, "ur3", "orange cube");
+    let on_table = RelationTarget {
+        relation: SpatialRelation::On,
+        reference: "table_b".to_owned(),
+        distance_m: None,
+    };
+    let by_relation = place(&scene, &robot, &grasp, PlaceTarget::Relation(&on_table)).unwrap();
+    let by_surface = place(&scene, &robot, &grasp, PlaceTarget::Surface("table_b")).unwrap();
+    assert_eq!(by_relation, by_surface);
+    // Left of a surface means nothing: the reference must be an object.
+    let left_of_table = RelationTarget {
+        relation: SpatialRelation::LeftOf,
+        ..on_table
+    };
+    assert!(matches!(
+        place(&scene, &robot, &grasp, PlaceTarget::Relation(&left_of_table)),
+        Err(RejectionReason::UnknownObject { label, .. }) if label == "table_b"
+    ));
+}
