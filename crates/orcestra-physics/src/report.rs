@@ -142,6 +142,9 @@ pub struct ExecutionSample {
     pub joint_positions: Vec<f64>,
     /// Base pose on the floor (mobile bases; the placed pose otherwise).
     pub base: PlanarPose,
+    /// Simulated tool joint positions (the jaws; empty without a tool or for one without
+    /// joints), the tool's joint order.
+    pub tool_joint_positions: Vec<f64>,
 }
 
 /// The result of one joint trajectory or route on one robot.

@@ -156,6 +156,7 @@ impl TwinWorld {
                 time_s: self.time_s,
                 joint_positions: self.robot_joint_positions(r),
                 base: self.planar_base(r),
+                tool_joint_positions: self.robot_tool_joints(r),
             });
         }
     }

@@ -293,7 +293,18 @@ fn a_grasp_with_nothing_between_the_jaws_fails() {
         &[Step::To(top_down(0.2, 0.35, 0.95, 0.0)), grasp(CUBE)],
         1.0,
     );
-    let report = world.execute_joint_trajectory("ur3", &traj).unwrap();
+    let options = ExecutionOptions {
+        sample_every: Some(25),
+        ..ExecutionOptions::default()
+    };
+    let report = world
+        .execute_joint_trajectory_with("ur3", &traj, &options, None)
+        .unwrap();
+    // The samples show the jaws open during the move and closing in the dwell.
+    let first = &report.samples[0].tool_joint_positions;
+    let last = &report.samples.last().unwrap().tool_joint_positions;
+    assert!(first.len() == 2 && first[0] > 0.04, "{first:?}");
+    assert!(last[0] < 0.005, "{last:?}");
     match &report.outcome {
         Outcome::Aborted {
             reason: AbortReason::GraspFailed { object, detail },
