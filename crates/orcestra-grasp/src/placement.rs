@@ -461,6 +461,9 @@ impl Placer<'_> {
 /// [`MAX_GRID_POINTS`]; the spacing grows on huge surfaces).
 fn grid_over(surface: &orcestra_plan::SupportSurface) -> Vec<Vector2<f64>> {
     let [hx, hy] = surface.half_extents;
+    if !(hx.is_finite() && hy.is_finite() && hx >= 0.0 && hy >= 0.0 && hx.max(hy) <= 1.0e4) {
+        return Vec::new();
+    }
     let mut step = SURFACE_GRID_M;
     let count = |step: f64| {
         let (nx, ny) = ((hx / step).floor() as usize, (hy / step).floor() as usize);
