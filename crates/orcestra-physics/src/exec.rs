@@ -173,7 +173,7 @@ impl TwinWorld {
             });
         }
         let gripper = self
-            .prepare_gripper_task(r, &traj.gripper_events)
+            .prepare_gripper_task(r, &traj.gripper_events, traj.duration())
             .map_err(|what| PhysicsError::InvalidTrajectory {
                 robot: robot.id.clone(),
                 what,

@@ -87,11 +87,13 @@ pub(crate) struct GripperTask {
 }
 
 impl TwinWorld {
-    /// Checks and maps a trajectory's gripper events onto robot `r` (object names, a tool).
+    /// Checks and maps a trajectory's gripper events onto robot `r` (object names, a tool,
+    /// times within the trajectory's `duration_s`).
     pub(crate) fn prepare_gripper_task(
         &self,
         r: usize,
         events: &[GripperEvent],
+        duration_s: f64,
     ) -> Result<GripperTask, String> {
         let mut task = GripperTask::default();
         // A held object may be touched by the tool, events or not (its pads press on it).
@@ -111,6 +113,14 @@ impl TwinWorld {
         {
             return Err(format!(
                 "gripper event at {} s (dwell {} s) is not finite",
+                e.time_from_start, e.dwell_s
+            ));
+        }
+        if let Some(e) = sorted.iter().find(|e| {
+            e.time_from_start < 0.0 || e.dwell_s < 0.0 || e.time_from_start > duration_s + 1e-9
+        }) {
+            return Err(format!(
+                "gripper event at {} s (dwell {} s) lies outside the trajectory's {duration_s} s",
                 e.time_from_start, e.dwell_s
             ));
         }
@@ -176,6 +186,21 @@ impl TwinWorld {
             }
         }
         self.watch_held(r, &mut t.monitor.grasps)
+    }
+
+    /// A grasp of `t` not established when the trajectory ends, as a failure.
+    pub(crate) fn unfinished_grasp(&self, r: usize, t: &TrackState) -> Option<AbortReason> {
+        let k = (0..t.gripper.events.len())
+            .find(|&k| t.gripper.phases[k] != EventPhase::Done && t.gripper.objects[k].is_some())?;
+        let object = t.gripper.objects[k]?;
+        let detail = self.grasp_state(r, object).err().map_or_else(
+            || "the trajectory ended before the grasp was established".to_owned(),
+            |d| format!("{d} when the trajectory ended"),
+        );
+        Some(AbortReason::GraspFailed {
+            object: self.objects[object].label.clone(),
+            detail,
+        })
     }
 
     fn set_jaws(&mut self, r: usize, command: JawCommand) {

@@ -85,6 +85,10 @@ impl TwinWorld {
         if abort.is_none() && elapsed > timeout + 1e-9 && elapsed < end {
             abort = Some(AbortReason::Timeout { after_s: timeout });
         }
+        if abort.is_none() && elapsed >= end - 1e-9 {
+            // A grasp whose dwell outlasts the trajectory must not pass unnoticed.
+            abort = self.unfinished_grasp(r, t);
+        }
         if let Some(reason) = abort {
             tracing::warn!(robot = %self.robots[r].id, ?reason, "execution aborted");
             t.monitor.abort = Some(reason);

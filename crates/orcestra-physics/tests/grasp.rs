@@ -320,6 +320,22 @@ fn a_grasp_with_nothing_between_the_jaws_fails() {
     assert!(report.simulated_s < event.time_from_start + event.dwell_s + 0.01);
     assert!(report.grasps.is_empty());
     assert_eq!(world.held_object("ur3").unwrap(), None);
+    // A dwell that outlasts the trajectory fails when the trajectory ends.
+    let mut short = traj.clone();
+    short.points.pop();
+    let q = world.joint_positions("ur3").unwrap();
+    for p in &mut short.points {
+        p.positions = q.clone();
+        p.velocities.clear();
+    }
+    short.gripper_events[0].time_from_start = short.duration();
+    let report = world.execute_joint_trajectory("ur3", &short).unwrap();
+    assert!(
+        matches!(&report.outcome, Outcome::Aborted { reason: AbortReason::GraspFailed { detail, .. } }
+            if detail.contains("when the trajectory ended")),
+        "{:?}",
+        report.outcome
+    );
     // The jaws closed fully on nothing.
     let jaws = world.tool_joint_positions("ur3").unwrap();
     assert!(jaws.iter().all(|j| *j < 1e-3), "{jaws:?}");
@@ -464,6 +480,17 @@ fn gripper_events_need_a_tool_and_a_known_object() {
     let e = world.start_joint_trajectory("ur3", &traj, &ExecutionOptions::default());
     assert!(
         matches!(&e, Err(PhysicsError::InvalidTrajectory { what, .. }) if what.contains("unicorn")),
+        "{e:?}"
+    );
+    // An event after the trajectory's end would never run: refused.
+    traj.gripper_events[0] = GripperEvent {
+        time_from_start: traj.duration() + 1.0,
+        dwell_s: DWELL_S,
+        action: GripperAction::Release,
+    };
+    let e = world.start_joint_trajectory("ur3", &traj, &ExecutionOptions::default());
+    assert!(
+        matches!(&e, Err(PhysicsError::InvalidTrajectory { what, .. }) if what.contains("outside")),
         "{e:?}"
     );
     // A UR3 asked to carry the 25 kg vacuum plate is refused by name.
