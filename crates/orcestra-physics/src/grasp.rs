@@ -235,6 +235,9 @@ impl TwinWorld {
                 ))
             };
         }
+        if self.objects[object].body.is_none() {
+            return Err("it is fixed in the scene (it has no mass)".into());
+        }
         let target = self.objects[object].collider;
         let weight_n = self.object_mass(object) * self.gravity_n_per_kg();
         match &tool.loaded.kind {
