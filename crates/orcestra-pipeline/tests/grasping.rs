@@ -222,3 +222,52 @@ fn impossible_grasps_are_refused_by_name_and_nothing_moves() {
     // Nothing moved: the pipeline's scene is the scene it started from.
     assert_eq!(pipeline.scene().objects, scene.objects);
 }
+
+/// The operator's words, through the embedded interpreter, to the object on the other
+/// table: the language path and the taught path share the grasp planning.
+#[test]
+fn language_commands_move_the_objects_they_name() {
+    for (command, label, support) in [
+        ("move the orange cube to table b", "orange cube", "table_b"),
+        (
+            "put the orange cube on the black box",
+            "orange cube",
+            "black box",
+        ),
+        ("move the blue crate to stand b", "blue crate", "stand_b"),
+        (
+            "move the bottle of milk to the other table",
+            "bottle of milk",
+            "table_b",
+        ),
+    ] {
+        let scene = pick_place_scene();
+        let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).unwrap();
+        let (_, proposal) = pipeline.propose_command(command).unwrap();
+        let validated = match pipeline.validate(proposal) {
+            Validation::Valid(v) => v,
+            Validation::Invalid(r) => panic!(
+                "{command}: rejected: {:?}",
+                r.report().reasons().collect::<Vec<_>>()
+            ),
+        };
+        let planned = planned_position(validated.preview(), label);
+        let confirmed = pipeline.confirm(validated);
+        let mut twin = TwinWorld::from_scene(pipeline.scene()).unwrap();
+        let execution = pipeline.execute(confirmed, &mut twin).unwrap();
+        let Execution::Done(report) = execution else {
+            panic!("{command}: aborted: {:?}", execution.report().outcome)
+        };
+        let moved = report
+            .objects_moved
+            .iter()
+            .find(|m| m.label == label)
+            .expect("moved");
+        let error = distance(planned, moved.final_position);
+        println!(
+            "{command}: planned {planned:?} final {:?} error {error:.4} ({support})",
+            moved.final_position
+        );
+        assert!(error < 0.02, "{command}: {error} m from the plan");
+    }
+}

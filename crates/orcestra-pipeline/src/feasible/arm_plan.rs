@@ -185,6 +185,21 @@ impl<'a> ArmCollision<'a> {
         {
             return Some(reason);
         }
+        if let Some(link) =
+            self.attachments
+                .carried_hits_arm(self.description, &self.spec.moving_links, &poses)
+        {
+            return Some(RejectionReason::CarriedObjectCollision {
+                label: self
+                    .attachments
+                    .carried
+                    .as_ref()
+                    .map(|c| c.label.clone())
+                    .unwrap_or_default(),
+                sample,
+                with: format!("own link {link}"),
+            });
+        }
         let floor = orcestra_plan::Floor {
             height: self.model.scene().floor.height + clearance,
             ..self.model.scene().floor.clone()

@@ -129,6 +129,35 @@ impl Attachments {
         Ok(attachments)
     }
 
+    /// Whether the held object overlaps one of the arm's own links (those not on the
+    /// flange's body), at world link poses `world_from_links`: the twin counts that too.
+    pub fn carried_hits_arm(
+        &self,
+        description: &orcestra_robot_model::RobotDescription,
+        links: &[LinkId],
+        world_from_links: &[Isometry3<f64>],
+    ) -> Option<String> {
+        let carried = self.carried.as_ref()?;
+        let flange = self.flange_link?;
+        let world_from_object = world_from_links.get(flange)? * carried.flange_from_object;
+        let flange_body = super::sweep::body_of(description, flange);
+        let collision = description.collision_model();
+        links
+            .iter()
+            .filter(|&&l| super::sweep::body_of(description, l) != flange_body)
+            .find(|&&l| {
+                collision.link_shapes(l).iter().any(|shape| {
+                    orcestra_grounding::geometries_overlap(
+                        &carried.geometry,
+                        &world_from_object,
+                        &shape.geometry,
+                        &(world_from_links[l] * shape.link_from_shape),
+                    )
+                })
+            })
+            .map(|&l| description.links[l].name.clone())
+    }
+
     /// The tool, when the arm carries one.
     pub fn tool(&self) -> Option<&Arc<LoadedTool>> {
         self.tool.as_ref()

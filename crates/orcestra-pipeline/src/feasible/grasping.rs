@@ -53,7 +53,7 @@ pub struct PlannedGrasp {
     pub release_target: Option<usize>,
     /// What it is put down on (`surface:table_b`, `object:black box`).
     pub support: Option<String>,
-    /// Where the object's centre will be when released, world m.
+    /// Where the object's centre comes to rest on its support after the release, world m.
     pub planned_position: Option<[f64; 3]>,
 }
 
@@ -409,7 +409,10 @@ fn expand(
                 if let Some(planned) = grasps.iter_mut().rev().find(|g| g.object == label) {
                     planned.release_target = Some(steps.len());
                     planned.support = Some(p.support.clone());
-                    planned.planned_position = Some(position_of(&p.world_from_object));
+                    // Where it comes to rest: released `release_drop_m` above its support.
+                    let mut rest = position_of(&p.world_from_object);
+                    rest[2] -= GraspOptions::default().release_drop_m;
+                    planned.planned_position = Some(rest);
                 }
                 steps.push(step(
                     p.world_from_tcp,

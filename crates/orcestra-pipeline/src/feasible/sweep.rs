@@ -41,7 +41,7 @@ pub fn links_below_first_movable(description: &RobotDescription) -> Vec<LinkId> 
 
 /// The rigid body a link belongs to: the nearest ancestor (or itself) whose parent joint
 /// is movable, or the root. Links of one body never collide with each other.
-fn body_of(description: &RobotDescription, mut link: LinkId) -> LinkId {
+pub fn body_of(description: &RobotDescription, mut link: LinkId) -> LinkId {
     while let Some(j) = description.links[link].parent_joint {
         if description.joints[j].kind.is_movable() {
             return link;
