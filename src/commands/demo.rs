@@ -7,7 +7,10 @@
 //!    route (wheel contact) — tracking figures per run.
 //! 3. Runs the language path through the shared pipeline: the seed's two Fig. 3 commands and
 //!    a G1 reach, each validated, previewed, confirmed and executed on the twin.
-//! 4. Writes a preview picture of every plan next to the episodes (`NAME.png`,
+//! 4. Relocates an object with each arm on the pick-and-place scene (a gripper on the
+//!    UR3, a vacuum plate on the KR 600) from a language command — grasped, carried and put
+//!    down on the twin — and prints where each object ended against where the plan put it.
+//! 5. Writes a preview picture of every plan next to the episodes (`NAME.png`,
 //!    `language_N.png`), rendered offscreen; skipped with a note where no GPU adapter exists.
 
 use std::path::PathBuf;
@@ -115,6 +118,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
         )
         .task()?;
         twin_runs.push(TwinRun {
+            objects_moved: Vec::new(),
             run: format!("replay {} at {x:.2},{y:.2},{yaw:.2}", episode.name),
             robot: report.robot_id.clone(),
             completed: report.outcome.is_completed(),
@@ -130,6 +134,13 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     for (i, command) in DEMO_COMMANDS.iter().enumerate() {
         let picture = args.out.join(format!("language_{}.png", i + 1));
         twin_runs.push(language_run(&scene, command, &picture, &mut pictures)?);
+    }
+    // One relocation per arm on the pick-and-place scene (grippers mounted): the object
+    // is grasped, carried and put down on the twin.
+    let pick_place = orcestra_plan::pick_place_scene();
+    for (i, command) in RELOCATION_COMMANDS.iter().enumerate() {
+        let picture = args.out.join(format!("relocation_{}.png", i + 1));
+        twin_runs.push(language_run(&pick_place, command, &picture, &mut pictures)?);
     }
     let all_completed = twin_runs.iter().all(|r| r.completed);
     if args.json {
@@ -174,9 +185,18 @@ const DEMO_COMMANDS: &[&str] = &[
     "raise the G1's left hand to the bottle",
 ];
 
+/// The demo's relocations, one per arm, on the pick-and-place scene.
+const RELOCATION_COMMANDS: &[&str] = &[
+    "move the orange cube to table b",
+    "move the blue crate to stand b",
+];
+
 /// One run on the physics twin.
 #[derive(Serialize)]
 struct TwinRun {
+    /// Objects the run moved, with where the preview planned them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    objects_moved: Vec<orcestra_pipeline::MovedObject>,
     run: String,
     robot: String,
     completed: bool,
@@ -243,6 +263,7 @@ fn scout_route(
     replay_picture(scene, &episode, None, &file.with_extension("png"), pictures)?;
     let report = orcestra_pipeline::replay_in_scene(scene.clone(), &episode, None, None).task()?;
     Ok(TwinRun {
+        objects_moved: Vec::new(),
         run: "replay scout_patrol (3 route points)".into(),
         robot: robot.id.clone(),
         completed: report.outcome.is_completed(),
@@ -272,6 +293,7 @@ fn language_run(
         Validation::Invalid(r) => {
             let reasons: Vec<String> = r.report().reasons().map(ToString::to_string).collect();
             return Ok(TwinRun {
+                objects_moved: Vec::new(),
                 run: format!("\"{command}\""),
                 robot,
                 completed: false,
@@ -292,10 +314,12 @@ fn language_run(
         _ => None,
     };
     let mut twin = pipeline.build_twin().task()?;
+    let preview = validated.preview().clone();
     let confirmed = pipeline.confirm(validated);
     let execution = pipeline.execute(confirmed, &mut twin).task()?;
     let report = execution.report();
     Ok(TwinRun {
+        objects_moved: preview.moved_objects(report),
         run: format!("\"{command}\""),
         robot,
         completed: matches!(execution, Execution::Done(_)),
@@ -340,6 +364,24 @@ fn print_twin_runs(runs: &[TwinRun]) {
             opt(r.balance_margin_m, 3),
             r.simulated_s
         );
+    }
+    for r in runs {
+        for m in &r.objects_moved {
+            let p = m.final_position;
+            print!(
+                "{} moved `{}` to ({:.3}, {:.3}, {:.3})",
+                r.robot, m.label, p[0], p[1], p[2]
+            );
+            match m.planned_position {
+                Some(q) => {
+                    let error =
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt();
+                    println!(", {:.1} mm from where the plan put it", error * 1000.0);
+                }
+                None => println!(" (not planned)"),
+            }
+        }
     }
 }
 

@@ -89,6 +89,8 @@ struct PlanOutput<'a> {
     preview: Option<&'a Preview>,
     executed: bool,
     execution: Option<&'a ExecutionReport>,
+    /// Every object the execution moved, with where the preview planned it to rest.
+    objects_moved: Vec<orcestra_pipeline::MovedObject>,
 }
 
 fn pipeline_for(scene: orcestra_plan::Scene, tau: f64) -> Result<Pipeline, Failure> {
@@ -168,6 +170,10 @@ pub fn run_plan(args: &PlanArgs) -> Result<Outcome, Failure> {
     let completed = execution
         .as_ref()
         .is_none_or(|e| matches!(e, Execution::Done(_)));
+    let objects_moved = match (&preview, &execution) {
+        (Some(p), Some(e)) => p.moved_objects(e.report()),
+        _ => Vec::new(),
+    };
     if args.json {
         print_json(&PlanOutput {
             command: &args.command,
@@ -178,6 +184,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<Outcome, Failure> {
             preview: preview.as_ref(),
             executed: execution.is_some(),
             execution: execution.as_ref().map(|e| e.report()),
+            objects_moved,
         });
     } else {
         println!("command   {}", args.command);
@@ -203,6 +210,36 @@ pub fn run_plan(args: &PlanArgs) -> Result<Outcome, Failure> {
         print_report(&report);
         if let Some(p) = &preview {
             println!("preview   {} for {:.2} s", kind_of(p), p.duration_s());
+        }
+        if let Some(Preview::Arm { grasps, .. }) = &preview {
+            for g in grasps {
+                println!(
+                    "grasp     {} ({}, {:.0} mm) → {}",
+                    g.object,
+                    g.style,
+                    g.object_width_m * 1000.0,
+                    g.support.as_deref().unwrap_or("held")
+                );
+            }
+        }
+        for m in &objects_moved {
+            let p = m.final_position;
+            print!(
+                "moved     {} to [{:.3}, {:.3}, {:.3}]",
+                m.label, p[0], p[1], p[2]
+            );
+            match m.planned_position {
+                Some(q) => println!(
+                    " ({:.1} mm from the planned [{:.3}, {:.3}, {:.3}])",
+                    1000.0
+                        * ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt(),
+                    q[0],
+                    q[1],
+                    q[2]
+                ),
+                None => println!(" (not planned)"),
+            }
         }
         match &execution {
             Some(e) => println!("executed  {:?}", e.report().outcome),

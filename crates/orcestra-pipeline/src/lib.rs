@@ -38,7 +38,7 @@ pub use orcestra_interpreter::InterpretError;
 /// The twin and its reports, as front ends see them (built by [`Pipeline::build_twin`]).
 pub use orcestra_physics::{ExecutionOptions, ExecutionReport, TwinWorld};
 pub use pipeline::{Cancellable, EditRefused, Editable, Execution, Pipeline, PipelineOptions};
-pub use preview::Preview;
+pub use preview::{MovedObject, Preview};
 pub use replay::{Placement, ReplayReport, place_robot, replay_in_scene};
 pub use scene_model::SceneModel;
 pub use teach::{TaughtEpisode, TeachRequest, teach_in_scene};

@@ -97,3 +97,39 @@ impl Preview {
         }
     }
 }
+
+/// An object an execution moved, with where the preview planned to put it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MovedObject {
+    /// The object's label.
+    pub label: String,
+    /// Where it ended, world m (the twin's simulated pose).
+    pub final_position: [f64; 3],
+    /// Where the preview planned it to come to rest; `None` for an object the plan did not
+    /// put down (one still held, or one pushed).
+    pub planned_position: Option<[f64; 3]>,
+}
+
+impl Preview {
+    /// Every object `report`'s execution of this preview moved, with its planned rest
+    /// position.
+    pub fn moved_objects(&self, report: &orcestra_physics::ExecutionReport) -> Vec<MovedObject> {
+        let planned = |label: &str| match self {
+            Preview::Arm { grasps, .. } => grasps
+                .iter()
+                .rev()
+                .find(|g| g.object == label)
+                .and_then(|g| g.planned_position),
+            _ => None,
+        };
+        report
+            .objects_moved
+            .iter()
+            .map(|m| MovedObject {
+                label: m.label.clone(),
+                final_position: m.final_position,
+                planned_position: planned(&m.label),
+            })
+            .collect()
+    }
+}
