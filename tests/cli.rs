@@ -315,9 +315,20 @@ fn demo_teaches_saves_reloads_and_repositions() {
     let runs = all["twin_runs"].as_array().unwrap();
     assert_eq!(
         runs.len(),
-        6,
-        "2 arm replays, a Scout route, 2 Fig. 3 runs, a G1 reach"
+        8,
+        "2 arm replays, a Scout route, 2 Fig. 3 runs, a G1 reach, a relocation per arm"
     );
+    // Each arm's relocation moved its object within 2 cm of where the plan put it.
+    for (robot, label) in [("ur3", "orange cube"), ("kr600", "blue crate")] {
+        let run = runs
+            .iter()
+            .find(|r| r["robot"] == robot && r["objects_moved"].is_array())
+            .unwrap_or_else(|| panic!("a relocation by {robot}"));
+        let moved = &run["objects_moved"][0];
+        assert_eq!(moved["label"], label, "{run}");
+        let error = distance(&moved["final_position"], &moved["planned_position"]);
+        assert!(error < 0.02, "{label} ended {error} m from the plan: {run}");
+    }
     for run in runs {
         assert_eq!(run["completed"], true, "{run}");
         if let Some(rms) = run["tcp_rms_mm"].as_f64() {
@@ -348,7 +359,7 @@ fn demo_teaches_saves_reloads_and_repositions() {
         all["preview_pictures_skipped"]
     );
     let pictures = all["preview_pictures"].as_array().unwrap();
-    assert_eq!(pictures.len(), 6, "{pictures:?}");
+    assert_eq!(pictures.len(), 8, "{pictures:?}");
     for p in pictures {
         let p = PathBuf::from(p.as_str().unwrap());
         assert_eq!(p.parent(), Some(dir.as_path()), "next to the episodes");
@@ -356,6 +367,60 @@ fn demo_teaches_saves_reloads_and_repositions() {
         assert!(image.distinct_colours() > 50, "{} looks blank", p.display());
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Distance between two JSON `[x, y, z]` points.
+fn distance(a: &serde_json::Value, b: &serde_json::Value) -> f64 {
+    (0..3)
+        .map(|i| (a[i].as_f64().unwrap() - b[i].as_f64().unwrap()).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// `plan --confirm --json` on the pick-and-place scene reports the object the execution
+/// moved, where it ended and where the plan put it; a grasp the gripper cannot make is
+/// refused by name and nothing runs.
+#[test]
+fn plan_reports_the_objects_an_execution_moved() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/pick_place.json");
+    let out = orcestra(&[
+        "plan",
+        "--scene",
+        scene,
+        "--command",
+        "move the orange cube to table b",
+        "--confirm",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let run = stdout_json(&out);
+    assert_eq!(run["execution"]["outcome"]["status"], "completed");
+    let moved = run["objects_moved"].as_array().unwrap();
+    assert_eq!(moved.len(), 1, "{moved:?}");
+    assert_eq!(moved[0]["label"], "orange cube");
+    let error = distance(&moved[0]["final_position"], &moved[0]["planned_position"]);
+    assert!(error < 0.02, "{error} m from the plan");
+    assert!(moved[0]["final_position"][1].as_f64().unwrap() > 0.38, "on table b");
+    let slip = run["execution"]["grasps"][0]["max_slip_m"].as_f64().unwrap();
+    assert!(slip <= 0.005, "slipped {slip} m");
+
+    let out = orcestra(&[
+        "plan",
+        "--scene",
+        scene,
+        "--command",
+        "move the black box to table b",
+        "--confirm",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 1, "{}", String::from_utf8_lossy(&out.stdout));
+    let refused = stdout_json(&out);
+    assert_eq!(refused["executed"], false);
+    assert!(
+        refused["report"].to_string().contains("object_too_wide"),
+        "{}",
+        refused["report"]
+    );
 }
 
 #[test]
