@@ -304,3 +304,39 @@ fn a_loaded_scene_finds_its_urdfs_and_meshes_next_to_the_scene_file() {
     assert_eq!(std::path::Path::new(path), dir.join("cell/meshes/part.stl"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Version 3 carries the tool and the gripper actions; versions 1 and 2 (no tool, no
+/// actions) load migrated to 3 as tool-less episodes; a newer version is refused by name.
+#[test]
+fn episode_versions_one_and_two_load_as_three_and_four_is_refused() {
+    let mut episode = sample_episode();
+    episode.tool = Some(ToolModel::ParallelGripper85);
+    if let EpisodeWaypoints::Tcp(w) = &mut episode.waypoints {
+        w[0].gripper = Some(GripperAction::Grasp {
+            object: "orange cube".into(),
+        });
+        w[1].gripper = Some(GripperAction::Release);
+    }
+    let text = to_json_string(&episode).unwrap();
+    assert!(text.contains("\"tool\": \"parallel_gripper_85\""), "{text}");
+    assert!(text.contains("\"action\": \"grasp\""), "{text}");
+    let back: Episode = from_json_str(&text, "<v3>").unwrap();
+    assert_eq!(back, episode);
+
+    for old in [1, 2] {
+        let mut value = serde_json::to_value(sample_episode()).unwrap();
+        value["schema_version"] = serde_json::json!(old);
+        value.as_object_mut().unwrap().remove("tool");
+        let migrated: Episode = from_json_str(&value.to_string(), "<old>").unwrap();
+        assert_eq!(migrated.schema_version, 3, "version {old} is migrated");
+        assert_eq!(migrated.tool, None);
+        assert_eq!(migrated.waypoints, sample_episode().waypoints);
+    }
+    let mut value = serde_json::to_value(&episode).unwrap();
+    value["schema_version"] = serde_json::json!(4);
+    let err = from_json_str::<Episode>(&value.to_string(), "future.json").unwrap_err();
+    assert!(
+        err.to_string().contains("episode schema_version 4 is not supported"),
+        "{err}"
+    );
+}
