@@ -271,3 +271,79 @@ fn language_commands_move_the_objects_they_name() {
         assert!(error < 0.02, "{command}: {error} m from the plan");
     }
 }
+
+/// A confirmed relocation recorded as an episode (version 3: the tool, every expanded step
+/// with its pose, configuration and gripper action) replays on a fresh twin of the scene
+/// from the saved file: the cube is grasped and put down again where the plan put it.
+#[test]
+fn a_relocation_episode_saves_reloads_and_replays_the_grasp() {
+    let scene = pick_place_scene();
+    let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).unwrap();
+    let (_, proposal) = pipeline
+        .propose_command("move the orange cube to table b")
+        .unwrap();
+    let Validation::Valid(validated) = pipeline.validate(proposal) else {
+        panic!("valid")
+    };
+    let planned = planned_position(validated.preview(), "orange cube");
+    let episode = pipeline.episode_of("cube_to_b", &validated).unwrap();
+    assert_eq!(episode.tool, Some(ToolModel::ParallelGripper85));
+    let EpisodeWaypoints::Tcp(waypoints) = &episode.waypoints else {
+        panic!("arm waypoints")
+    };
+    let actions: Vec<_> = waypoints.iter().filter_map(|w| w.gripper.clone()).collect();
+    assert_eq!(
+        actions,
+        vec![
+            GripperAction::Grasp {
+                object: "orange cube".into()
+            },
+            GripperAction::Release
+        ]
+    );
+    assert_eq!(
+        waypoints.len(),
+        6,
+        "approach, grasp, lift, above, release, retreat"
+    );
+    let dir = std::env::temp_dir().join(format!("orcestra-grasp-episode-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("cube_to_b.json");
+    io::save(&file, &episode).unwrap();
+    let loaded: Episode = io::load(&file).unwrap();
+    assert_eq!(loaded.schema_version, 3);
+
+    let report = orcestra_pipeline::replay_in_scene(scene.clone(), &loaded, None, None).unwrap();
+    assert!(report.outcome.is_completed(), "{:?}", report.outcome);
+    // The replay's twin is the pipeline's own: check the cube on a twin run of the replay's
+    // plan instead, through the pipeline.
+    let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).unwrap();
+    let proposal = pipeline.propose_episode(&loaded, None).unwrap();
+    let Validation::Valid(validated) = pipeline.validate(proposal) else {
+        panic!("the replay validates")
+    };
+    let confirmed = pipeline.confirm(validated);
+    let mut twin = TwinWorld::from_scene(pipeline.scene()).unwrap();
+    let Execution::Done(run) = pipeline.execute(confirmed, &mut twin).unwrap() else {
+        panic!("the replay runs")
+    };
+    let moved = run
+        .objects_moved
+        .iter()
+        .find(|m| m.label == "orange cube")
+        .unwrap();
+    assert!(
+        distance(moved.final_position, planned) < 0.02,
+        "{moved:?} vs {planned:?}"
+    );
+    // Another tool on the flange: refused by name.
+    let mut other = scene;
+    other.robot_mut("ur3").unwrap().tool = None;
+    let mut pipeline = Pipeline::new(other, PipelineOptions::default()).unwrap();
+    let refused = pipeline.propose_episode(&loaded, None).unwrap_err();
+    assert!(
+        refused.to_string().contains("parallel_gripper_85"),
+        "{refused}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
