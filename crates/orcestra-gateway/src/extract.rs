@@ -217,6 +217,39 @@ pub fn check_plausible(r: &VlmResponse, scene: &Scene, sent: (u32, u32)) -> Resu
             WaypointTarget::Metric(p) if p.iter().any(|v| !v.is_finite()) => {
                 return Err(ReplyError::implausible(at("target.metric"), "not finite"));
             }
+            WaypointTarget::Surface(id) if !scene.surfaces.iter().any(|s| &s.id == id) => {
+                return Err(ReplyError::implausible(
+                    at("target.surface"),
+                    format!("no surface `{id}` in the scene"),
+                ));
+            }
+            WaypointTarget::Relation(rel)
+                if r.grounding(&rel.reference).is_none()
+                    && !scene.objects.iter().any(|o| o.answers_to(&rel.reference))
+                    && !scene.surfaces.iter().any(|s| s.id == rel.reference) =>
+            {
+                return Err(ReplyError::implausible(
+                    at("target.relation.reference"),
+                    format!(
+                        "no object or grounding `{}` to place relative to",
+                        rel.reference
+                    ),
+                ));
+            }
+            WaypointTarget::Relation(rel)
+                if rel.distance_m.is_some_and(|d| {
+                    !(d.is_finite()
+                        && (0.0..=orcestra_interpreter::MAX_RELATION_GAP_M).contains(&d))
+                }) =>
+            {
+                return Err(ReplyError::implausible(
+                    at("target.relation.distance_m"),
+                    format!(
+                        "must lie in [0, {} m]",
+                        orcestra_interpreter::MAX_RELATION_GAP_M
+                    ),
+                ));
+            }
             _ => {}
         }
         if let Some(o) = w.offset
@@ -308,5 +341,43 @@ mod tests {
             ImageRef::Bbox([30.0, 60.0, 1920.0, 1440.0])
         );
         assert_eq!(r.groundings[1].image_ref, ImageRef::Point([1000.0, 0.0]));
+    }
+
+    /// A VLM's surface or relation target that names nothing in the scene is refused with
+    /// the field, before the pipeline sees it.
+    #[test]
+    fn surface_and_relation_targets_must_name_what_the_scene_has() {
+        let scene = orcestra_plan::pick_place_scene();
+        let with_target = |target: serde_json::Value| -> VlmResponse {
+            serde_json::from_value(serde_json::json!({
+                "schema_version": 1,
+                "intent": {"action": "relocate", "summary": "s"},
+                "plan": {"kind": "arm_tcp_path", "target_robot": "ur3", "waypoints": [
+                    {"target": {"object": "orange cube"}, "gripper": {"action": "grasp", "object": "orange cube"}},
+                    {"target": target, "gripper": {"action": "release"}}
+                ]}
+            }))
+            .unwrap()
+        };
+        let ok = with_target(serde_json::json!({"surface": "table_b"}));
+        assert!(check_plausible(&ok, &scene, (640, 480)).is_ok());
+        let ok = with_target(
+            serde_json::json!({"relation": {"relation": "left_of", "reference": "blue cup"}}),
+        );
+        assert!(check_plausible(&ok, &scene, (640, 480)).is_ok());
+        for (target, field) in [
+            (serde_json::json!({"surface": "table_z"}), "target.surface"),
+            (
+                serde_json::json!({"relation": {"relation": "on", "reference": "unicorn"}}),
+                "target.relation.reference",
+            ),
+            (
+                serde_json::json!({"relation": {"relation": "next_to", "reference": "blue cup", "distance_m": 7.0}}),
+                "target.relation.distance_m",
+            ),
+        ] {
+            let err = check_plausible(&with_target(target), &scene, (640, 480)).unwrap_err();
+            assert!(err.to_string().contains(field), "{err}");
+        }
     }
 }
