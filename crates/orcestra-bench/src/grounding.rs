@@ -37,14 +37,26 @@
 //! view); and the time from command text to grounded targets (interpreter, collider build,
 //! grounding — validation and preview are the pipeline's, not timed here).
 //!
+//! **Physical** (`physical`): relocation commands per category on
+//! `orcestra_plan::pick_place_scene()` (UR3 with its parallel gripper on the tables, KR 600
+//! with its vacuum plate for the blue crate; the boxes too wide for the UR3 must be refused by
+//! name), each through `propose_command` → `validate` → `confirm` → `execute` on a fresh
+//! twin: grounded, grasped, carried (released, slip ≤ 5 mm), placed (≤ 20 mm from the
+//! planned rest), placement error and slip. `--physical-only` runs just this part.
+//!
 //! `--json` prints `{"categories":[{"category","example","policy","trials","occluded",
 //! "successes","mean_error_mm","median_error_mm","max_error_mm","label_rule_successes",
 //! "label_rule_mean_error_mm","label_rule_median_error_mm","ray_hits"}],
 //! "ray_query_500_median_us", "ray_query_500_p99_us", ..., "interpreter":{"rows":[..],
-//! "command_to_grounded_median_ms", "command_to_grounded_max_ms"}}`; without it, a table shaped like
+//! "command_to_grounded_median_ms", "command_to_grounded_max_ms"},
+//! "physical":{"categories":[{"category","trials","grounded","grasped","carried","placed","refused","median_placement_error_mm",
+//! "max_placement_error_mm","max_slip_mm",..}],"rows":[{"command","category","object","robot",
+//! "grounded","grasped","carried","placed","placement_error_mm","slip_mm","rejection",..}]}}`
+//! (`--physical-only`: `{"physical":..}` alone); without it, a table shaped like
 //! the seed's Table 1.
 
 mod interpreter;
+mod physical;
 mod preview;
 mod scenes;
 
@@ -62,6 +74,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use interpreter::{InterpreterReport, interpreter_rows};
+use physical::{PHYSICAL_COMMANDS, PhysicalReport, physical_report};
 use scenes::{
     CATEGORIES, category_examples, category_name, look_at, projected_box_px, scene_500,
     synthetic_scene, visible_box,
@@ -88,6 +101,9 @@ pub struct Args {
     /// Rays timed in the 500-collider scene.
     #[arg(long, default_value_t = 20_000)]
     pub rays: usize,
+    /// Run only the physical part (relocations executed on the twin); JSON `{"physical":..}`.
+    #[arg(long)]
+    pub physical_only: bool,
 }
 
 /// One row of the Table 1-shaped result.
@@ -147,6 +163,14 @@ struct Report {
     /// The embedded interpreter on its benchmark commands ([`interpreter_rows`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     interpreter: Option<InterpreterReport>,
+    /// Relocation commands executed on the physics twin (`physical::physical_report`).
+    physical: PhysicalReport,
+}
+
+/// The report of `--physical-only`.
+#[derive(Debug, Serialize)]
+struct PhysicalOnly {
+    physical: PhysicalReport,
 }
 
 #[derive(Default)]
@@ -446,6 +470,18 @@ pub fn run(args: &Args) -> Result<()> {
         args.bbox_noise.is_finite() && args.bbox_noise >= 0.0,
         "--bbox-noise must be finite and non-negative"
     );
+    if args.physical_only {
+        let physical = physical_report(PHYSICAL_COMMANDS)?;
+        if args.json {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&PhysicalOnly { physical })?
+            );
+        } else {
+            physical::print_table(&physical);
+        }
+        return Ok(());
+    }
     let categories = category_rows(args)?;
     let rays = ray_timings(args)?;
     let default = default_scene()?;
@@ -468,6 +504,7 @@ pub fn run(args: &Args) -> Result<()> {
         colliders_default: default_count,
         command_to_preview: preview::preview_timings(&default, 20)?,
         interpreter: interpreter_rows(&default)?,
+        physical: physical_report(PHYSICAL_COMMANDS)?,
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -554,5 +591,6 @@ pub fn run(args: &Args) -> Result<()> {
         }
         None => println!("interpreter rows: not run (the default scene has no camera)"),
     }
+    physical::print_table(&report.physical);
     Ok(())
 }
