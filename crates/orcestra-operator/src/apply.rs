@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Point3};
 use orcestra_pipeline::ExecutionReport;
-use orcestra_plan::{OperatorStep, RejectionReason, RobotModel, ValidationReport};
+use orcestra_plan::{OperatorStep, RejectionReason, RobotModel, ToolModel, ValidationReport};
 
 use crate::error::OperatorError;
 use crate::state::{Level, Operator, Placement};
@@ -150,6 +150,13 @@ pub enum StepOutcome {
     },
     /// The front end should write a screenshot here (a script's screenshot step).
     ScreenshotRequested(PathBuf),
+    /// The arm carries this tool now (`None`: none).
+    ToolSet {
+        /// The robot.
+        robot: String,
+        /// Its tool.
+        tool: Option<ToolModel>,
+    },
 }
 
 impl StepOutcome {
@@ -185,6 +192,7 @@ impl StepOutcome {
             O::ViewUpdated => "view_updated",
             O::CameraRequested { .. } => "camera_requested",
             O::ScreenshotRequested(_) => "screenshot_requested",
+            O::ToolSet { .. } => "tool_set",
         }
     }
 }
@@ -291,6 +299,7 @@ impl Operator {
             S::Replay => self.replay_episode(),
             S::Camera { eye, target } => Ok(StepOutcome::CameraRequested { eye, target }),
             S::Screenshot(path) => Ok(StepOutcome::ScreenshotRequested(PathBuf::from(path))),
+            S::SetTool { robot, tool } => self.set_tool(&robot, tool),
         };
         if let Err(e) = &result {
             tracing::debug!(kind = e.kind(), "operator step refused: {}", e.chain());

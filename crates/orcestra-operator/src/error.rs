@@ -60,9 +60,31 @@ pub enum OperatorError {
     /// The joint jog would hit the scene or the robot itself.
     #[error("joint jog refused: {0}")]
     JointJogRefused(RejectionReason),
-    /// A TCP jog of a robot that is not an arm.
-    #[error("TCP jog is for arms; `{0}` is not one")]
+    /// A TCP jog or a tool for a robot that is not an arm.
+    #[error("TCP jogs and tools are for arms; `{0}` is not one")]
     NotAnArm(String),
+    /// The tool does not fit the arm (beyond its payload, or it cannot be loaded).
+    #[error("`{tool}` does not fit `{robot}`")]
+    ToolDoesNotFit {
+        /// The robot.
+        robot: String,
+        /// The tool's key.
+        tool: String,
+        /// Why (from the robot-model registry).
+        #[source]
+        source: Box<orcestra_robot_model::ModelError>,
+    },
+    /// The tool cannot change while the robot holds an object.
+    #[error("`{robot}` holds `{object}`: put it down before changing the tool")]
+    HoldingObject {
+        /// The robot.
+        robot: String,
+        /// What it holds.
+        object: String,
+    },
+    /// The tool cannot change under a previewed or rejected plan (cancel it first).
+    #[error("a plan is on screen: cancel it before changing the tool")]
+    PlanOnScreen,
     /// The TCP jog has no safe solution (no IK, another branch, a collision on the way).
     #[error("TCP jog refused: {0}")]
     TcpJogRefused(RejectionReason),
@@ -143,6 +165,9 @@ impl OperatorError {
             E::NotFinite => "not_finite",
             E::JointJogRefused(_) => "joint_jog_refused",
             E::NotAnArm(_) => "not_an_arm",
+            E::ToolDoesNotFit { .. } => "tool_does_not_fit",
+            E::HoldingObject { .. } => "holding_object",
+            E::PlanOnScreen => "plan_on_screen",
             E::TcpJogRefused(_) => "tcp_jog_refused",
             E::NoWaypoints => "no_waypoints",
             E::NoSuchWaypoint(_) => "no_such_waypoint",

@@ -23,6 +23,9 @@ pub struct Snapshot {
     pub robots: Vec<PlacedRobot>,
     /// Every object's pose, by label.
     pub objects: Vec<(String, Isometry3<f64>)>,
+    /// Every robot's tool joints (the jaws; empty without a tool or for one without
+    /// joints), by robot id.
+    pub tool_joints: Vec<(String, Vec<f64>)>,
 }
 
 impl Snapshot {
@@ -39,6 +42,11 @@ impl Snapshot {
                 .object_labels()
                 .into_iter()
                 .filter_map(|l| twin.object_pose(l).map(|p| (l.to_owned(), p)))
+                .collect(),
+            tool_joints: twin
+                .robot_ids()
+                .into_iter()
+                .filter_map(|id| Some((id.to_owned(), twin.tool_joint_positions(id).ok()?)))
                 .collect(),
         }
     }

@@ -23,6 +23,7 @@ pub mod picking;
 pub mod script;
 mod state;
 mod teach;
+pub mod tools;
 pub mod view;
 
 pub use apply::{EXECUTION_TIMEOUT, ExecutionEnd, ExecutionResult, StepOutcome};

@@ -190,6 +190,9 @@ impl Operator {
                     None => format!("plan valid: preview {duration_s:.2} s — confirm or cancel"),
                 };
                 self.say(Level::Info, message);
+                for line in crate::tools::grasp_notes(v.preview()) {
+                    self.say(Level::Info, line);
+                }
                 self.stage = PlanStage::Validated(Box::new(v));
                 StepOutcome::Validated { robot, duration_s }
             }
@@ -300,12 +303,19 @@ impl Operator {
         }
         if let Some(s) = snapshot {
             for r in s.robots {
+                // The jaws move in the animation: the twin's own tool joints.
+                let tool_joints = s
+                    .tool_joints
+                    .iter()
+                    .find(|(id, _)| *id == r.id)
+                    .map(|(_, q)| q.clone())
+                    .unwrap_or_default();
                 self.animation.insert(
                     r.id.clone(),
                     RobotState {
                         world_from_base: r.world_from_base,
                         joint_positions: r.joint_positions,
-                        tool_joints: Vec::new(),
+                        tool_joints,
                     },
                 );
             }
@@ -340,6 +350,8 @@ impl Operator {
             if let Some(s) = self.scene.robot_mut(&r.id) {
                 s.world_from_base = r.world_from_base;
                 s.joint_positions = r.joint_positions;
+                // What the tool holds at the end (a pick without a place keeps it).
+                s.holding = r.holding;
             }
         }
         self.take_objects(end.objects);
@@ -352,13 +364,13 @@ impl Operator {
                 // Only a plan the twin executed to the end becomes the episode to save.
                 self.last_episode = recorded;
                 self.say(Level::Info, format!("execution done: {:?}", report.outcome));
+                self.say_objects(&report);
                 ExecutionResult::Done(Box::new(report))
             }
             Ok(Execution::Aborted(report)) => {
-                self.say(
-                    Level::Warn,
-                    format!("execution aborted by the twin: {:?}", report.outcome),
-                );
+                let why = crate::tools::abort_text(&report).unwrap_or_default();
+                self.say(Level::Warn, format!("execution aborted by the twin: {why}"));
+                self.say_objects(&report);
                 ExecutionResult::Aborted(Box::new(report))
             }
             Err(e) => {
@@ -375,6 +387,13 @@ impl Operator {
         let end = ExecutionEnd { robot, result };
         self.last_execution = Some(end.clone());
         end
+    }
+
+    /// Status lines: where each moved object ended, what is still held.
+    fn say_objects(&mut self, report: &orcestra_pipeline::ExecutionReport) {
+        for line in crate::tools::execution_notes(report) {
+            self.say(Level::Info, line);
+        }
     }
 
     /// Saves the last executed plan as an episode.

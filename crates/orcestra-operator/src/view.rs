@@ -48,7 +48,10 @@ pub fn preview_overlays(preview: &Preview, scene: &Scene) -> Overlays {
                     &r.world_from_base,
                     joint_trajectory,
                     PREVIEW_GHOSTS,
-                );
+                )
+                .into_iter()
+                .map(|g| g.with_tool(r.tool))
+                .collect();
             }
         }
         Preview::Base {
@@ -195,6 +198,9 @@ pub struct OperatorView {
     pub waypoints: Vec<TaughtPoint>,
     /// The plan on screen.
     pub plan: PlanStatus,
+    /// What the previewed plan's grasps will do, one line each (empty without grasps):
+    /// `grasp orange cube (top_down, 50 mm), put down on surface:table_b at (x, y, z)`.
+    pub plan_notes: Vec<String>,
     /// Reasons of the last validation (skipped conditions left out).
     pub reasons: Vec<RejectionReason>,
     /// Grounding hits of the last language plan.
@@ -266,6 +272,10 @@ impl Operator {
             placement: self.placement.clone(),
             waypoints: self.waypoints.clone(),
             plan,
+            plan_notes: self
+                .validated()
+                .map(|v| crate::tools::grasp_notes(v.preview()))
+                .unwrap_or_default(),
             reasons: self.reasons.clone(),
             groundings: self.groundings.clone(),
             messages: self.messages.clone(),
@@ -323,6 +333,12 @@ impl Operator {
             }
         }
         if let Some(p) = &self.placement {
+            // A moved robot's ghost carries its tool (a new robot has none yet).
+            o.placement_tool = p
+                .moving
+                .as_deref()
+                .and_then(|id| self.scene.robot(id))
+                .and_then(|r| r.tool);
             o.placement = Some(PlacementGhost {
                 model: p.model.clone(),
                 world_from_base: p.world_from_base(),
@@ -339,6 +355,22 @@ impl Operator {
     /// Robot poses now: the animation while executing (the scene's otherwise).
     pub fn robot_states(&self) -> HashMap<String, RobotState> {
         let mut states = self.animation.clone();
+        if let Some(twin) = self.twin.as_ref().filter(|_| !self.executing()) {
+            // At rest a robot that holds an object keeps its jaws closed on it, as the twin
+            // has them.
+            for r in self.scene.robots.iter().filter(|r| r.holding.is_some()) {
+                if let Ok(tool_joints) = twin.tool_joint_positions(&r.id) {
+                    states.insert(
+                        r.id.clone(),
+                        RobotState {
+                            world_from_base: r.world_from_base,
+                            joint_positions: r.joint_positions.clone(),
+                            tool_joints,
+                        },
+                    );
+                }
+            }
+        }
         if let Some(p) = &self.placement
             && let Some(id) = &p.moving
         {

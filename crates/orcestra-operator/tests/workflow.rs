@@ -6,7 +6,7 @@
 //! `Operator::apply`, without a window.
 //!
 //! Case format (`schema_version` 1, unknown fields refused):
-//! `{"schema_version": 1, "scene": "reference" | "default", "gateway": URL?,
+//! `{"schema_version": 1, "scene": "reference" | "default" | "pick_place", "gateway": URL?,
 //!   "script": <operator_script>, "expect": [<step expectation>, ...], "facts": [<fact>, ...]}`
 //! where a step expectation is `"ok"` or `{"outcome"?: kind, "refused"?: kind, "reason"?:
 //! reason, "facts"?: [...]}` and a fact is one of [`Fact`]'s variants (snake_case).
@@ -26,8 +26,9 @@ use facts::{Fact, Harness};
 #[serde(deny_unknown_fields)]
 struct Case {
     schema_version: u32,
-    /// `reference` (the render crate's frozen copy of the default scene) or `default` (the
-    /// embedded default scene).
+    /// `reference` (the render crate's frozen copy of the default scene), `default` (the
+    /// embedded default scene) or `pick_place` (the default scene with tools on the arms, a
+    /// crate on a stand).
     scene: String,
     /// Language commands go to this gateway (pending until an `accept_response` step).
     #[serde(default)]
@@ -73,6 +74,7 @@ fn scene(name: &str) -> Scene {
             orcestra_plan::io::load(&path).unwrap_or_else(|e| panic!("{e}"))
         }
         "default" => orcestra_plan::default_scene(),
+        "pick_place" => orcestra_plan::pick_place_scene(),
         other => panic!("unknown scene `{other}`"),
     }
 }

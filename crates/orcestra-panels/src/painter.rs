@@ -127,6 +127,9 @@ impl PanelPainter {
         for id in &output.textures_delta.free {
             target.egui.free_texture(id);
         }
+        // Applied above: epaint asserts (debug builds) that no delta is dropped unapplied.
+        let mut output = output;
+        output.textures_delta.clear();
     }
 
     /// The panel's texture view (sRGB), for drawing it on a quad.

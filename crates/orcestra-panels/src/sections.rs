@@ -1,11 +1,11 @@
 //! The panel sections both front ends draw (the desktop's side panels and the headset's
 //! world-space panels lay them out differently): catalogue, placement, robots, robot
-//! control (joint and TCP jog, reach), waypoints with preview / confirm, episodes, the
+//! control (tool, joint and TCP jog, reach), waypoints with preview / confirm, episodes, the
 //! command line and the plan's status. Each reads the [`OperatorView`] and queues the steps
 //! clicked into a [`Collect`].
 
 use orcestra_operator::{Level, OperatorStep, OperatorView, Placement, PlanStatus, SelectedRobot};
-use orcestra_plan::{Embodiment, RobotModel};
+use orcestra_plan::{Embodiment, PlacedRobot, RobotModel, ToolModel};
 
 use crate::Collect;
 
@@ -166,7 +166,8 @@ pub fn robots(ui: &mut egui::Ui, view: &OperatorView, out: &mut Collect) {
     }
 }
 
-/// The selected robot's control: heading, Move, reach volume, joint jog, TCP jog (arms).
+/// The selected robot's control: heading, Move, reach volume and tool (arms), joint jog,
+/// TCP jog (arms).
 pub fn robot_control(
     ui: &mut egui::Ui,
     selected: &SelectedRobot,
@@ -192,6 +193,9 @@ pub fn robot_control(
             });
         }
     }
+    if embodiment == Embodiment::Manipulator {
+        tool_combo(ui, robot, busy, out);
+    }
     if !selected.joints.is_empty() {
         egui::CollapsingHeader::new("Joint jog")
             .default_open(embodiment == Embodiment::Manipulator)
@@ -201,6 +205,35 @@ pub fn robot_control(
         egui::CollapsingHeader::new("TCP jog")
             .default_open(true)
             .show(ui, |ui| tcp_jog(ui, state, busy, out));
+    }
+}
+
+/// What the "Tool" combo shows for a tool (`None`: none).
+pub fn tool_name(tool: Option<ToolModel>) -> &'static str {
+    tool.map_or("none", |t| t.display_name())
+}
+
+/// The "Tool" combo of an arm: none or a catalogue tool; choosing another one queues
+/// [`OperatorStep::SetTool`] (the operator refuses what does not fit).
+fn tool_combo(ui: &mut egui::Ui, robot: &PlacedRobot, busy: bool, out: &mut Collect) {
+    let mut chosen = robot.tool;
+    let choices = std::iter::once(None).chain(ToolModel::BUILTIN.into_iter().map(Some));
+    let combo = ui.add_enabled_ui(!busy, |ui| {
+        egui::ComboBox::from_label("Tool")
+            .selected_text(tool_name(robot.tool))
+            .show_ui(ui, |ui| {
+                for tool in choices {
+                    let resp = ui.selectable_value(&mut chosen, tool, tool_name(tool));
+                    out.note(tool_name(tool), &resp);
+                }
+            })
+    });
+    out.note("Tool", &combo.inner.response);
+    if chosen != robot.tool {
+        out.push(OperatorStep::SetTool {
+            robot: robot.id.clone(),
+            tool: chosen,
+        });
     }
 }
 
@@ -377,6 +410,10 @@ pub fn plan_status(ui: &mut egui::Ui, view: &OperatorView) {
             ui.label(format!("groundings: {}", g.join(", ")));
         }
     });
+    // What the preview's grasps will do.
+    for note in &view.plan_notes {
+        ui.label(note.as_str());
+    }
 }
 
 /// The reasons of the last validation, in red.

@@ -37,7 +37,11 @@ impl Driver {
             pressed,
             time_s: self.time_s,
         };
-        self.panels.run(kind, view, input, &self.status)
+        let mut out = self.panels.run(kind, view, input, &self.status);
+        // Nothing is painted here: the texture updates are dropped on purpose (epaint's
+        // debug builds assert that none is dropped unapplied).
+        out.textures_delta.clear();
+        out
     }
 
     /// Lays the panel out, then points at `label` and presses and releases the trigger:
@@ -228,4 +232,36 @@ fn a_pointer_off_the_panel_or_not_finite_is_no_input() {
         let out = d.frame(PanelKind::Preview, &view, Some(uv), true);
         assert!(out.steps.is_empty() && !out.hovering);
     }
+}
+
+#[test]
+fn the_robot_tab_mounts_a_gripper_through_the_tool_combo() {
+    let mut op = operator();
+    op.apply(OperatorStep::Select("ur3".into()))
+        .expect("select");
+    let view = op.view();
+    let mut d = Driver::new();
+    assert_eq!(d.click(PanelKind::Main, &view, "Robot"), vec![]);
+    // The combo opens at a click; its entries are the catalogue's tools and none.
+    assert_eq!(d.click(PanelKind::Main, &view, "Tool"), vec![]);
+    let gripper = orcestra_plan::ToolModel::ParallelGripper85;
+    let steps = d.click(PanelKind::Main, &view, gripper.display_name());
+    assert_eq!(
+        steps,
+        vec![OperatorStep::SetTool {
+            robot: "ur3".into(),
+            tool: Some(gripper),
+        }]
+    );
+    let outcome = op
+        .apply(steps[0].clone())
+        .expect("the gripper fits the UR3");
+    assert_eq!(outcome.kind(), "tool_set");
+    let view = op.view();
+    assert_eq!(view.scene.robot("ur3").and_then(|r| r.tool), Some(gripper));
+    // The Scout is no arm: no tool combo on its tab.
+    op.apply(OperatorStep::Select("scout".into()))
+        .expect("select");
+    let layout = d.frame(PanelKind::Main, &op.view(), None, false);
+    assert!(layout.widget_uv("Tool").is_none());
 }

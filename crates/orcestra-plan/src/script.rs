@@ -162,6 +162,16 @@ pub enum OperatorStep {
     },
     /// Write a screenshot (the window's picture, rendered to a texture and read back).
     Screenshot(String),
+    /// Mount a catalogue tool on a placed arm's flange (`null`: take it off). Refused for a
+    /// robot that is not an arm, a tool beyond the arm's payload, while the robot holds an
+    /// object, or while a plan is previewed or executing.
+    SetTool {
+        /// Robot id.
+        robot: String,
+        /// The tool (`parallel_gripper_85`, `vacuum_plate_600`), `null`: none.
+        #[serde(default)]
+        tool: Option<crate::ToolModel>,
+    },
 }
 
 #[cfg(test)]

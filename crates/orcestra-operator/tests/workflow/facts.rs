@@ -109,6 +109,32 @@ pub enum Fact {
     /// The validated preview renders to a PNG with ghost poses and at least this many
     /// colours.
     PreviewPngColours(usize),
+    /// The object's centre lies over `surface`'s top face (x, y), its height `z` (±
+    /// `tolerance` m).
+    ObjectOnSurface {
+        label: String,
+        surface: String,
+        z: f64,
+        tolerance: f64,
+    },
+    /// What the robot holds (`null`: nothing).
+    Holding {
+        robot: String,
+        object: Option<String>,
+    },
+    /// The robot's tool (`null`: none).
+    RobotTool {
+        robot: String,
+        tool: Option<orcestra_plan::ToolModel>,
+    },
+    /// A status line contains this text (any level).
+    StatusContains(String),
+    /// The view's plan notes (what the preview's grasps will do) contain this text.
+    PlanNoteContains(String),
+    /// The validated preview's ghosts carry this tool.
+    GhostTool(Option<orcestra_plan::ToolModel>),
+    /// The last execution's report moved this object.
+    ReportMoved(String),
 }
 
 pub struct Harness {
@@ -391,7 +417,71 @@ impl Harness {
                 }
             }
             Fact::PreviewPngColours(n) => self.preview_png(*n, &format!("{name}: {at}")),
+            _ => self
+                .check_tool_fact(fact, view)
+                .unwrap_or_else(|e| fail!(e)),
         }
+    }
+
+    /// The tool and object facts; `Err` says what was seen instead.
+    fn check_tool_fact(&self, fact: &Fact, view: &OperatorView) -> Result<(), String> {
+        let robot = |id: &str| view.scene.robot(id).ok_or(format!("no robot `{id}`"));
+        match fact {
+            Fact::ObjectOnSurface {
+                label,
+                surface,
+                z,
+                tolerance,
+            } => {
+                let o = view.scene.objects.iter().find(|o| &o.label == label);
+                let o = o.ok_or("no such object")?;
+                let s = view.scene.surfaces.iter().find(|s| &s.id == surface);
+                let s = s.ok_or("no such surface")?;
+                let p = o.world_from_object.translation.vector;
+                if !s.contains_xy(p.x, p.y) || (p.z - z).abs() > *tolerance {
+                    return Err(format!("`{label}` at {p:?}"));
+                }
+            }
+            Fact::Holding { robot: id, object } => {
+                let holding = robot(id)?.holding.clone();
+                if holding != *object {
+                    return Err(format!("holds {holding:?}"));
+                }
+            }
+            Fact::RobotTool { robot: id, tool } => {
+                let now = robot(id)?.tool;
+                if now != *tool {
+                    return Err(format!("tool {now:?}"));
+                }
+            }
+            Fact::StatusContains(text) => {
+                if !view.messages.iter().any(|(_, m)| m.contains(text.as_str())) {
+                    return Err(format!("{:?}", view.messages));
+                }
+            }
+            Fact::PlanNoteContains(text) => {
+                if !view.plan_notes.iter().any(|m| m.contains(text.as_str())) {
+                    return Err(format!("{:?}", view.plan_notes));
+                }
+            }
+            Fact::GhostTool(tool) => {
+                let ghosts = &view.overlays.ghosts;
+                if ghosts.is_empty() || ghosts.iter().any(|g| g.tool != *tool) {
+                    return Err(format!("{} ghosts", ghosts.len()));
+                }
+            }
+            Fact::ReportMoved(label) => {
+                let moved = match view.last_execution.as_ref().map(|e| &e.result) {
+                    Some(orcestra_operator::ExecutionResult::Done(r)) => &r.objects_moved,
+                    other => return Err(format!("last execution {other:?}")),
+                };
+                if !moved.iter().any(|m| &m.label == label) {
+                    return Err(format!("moved {moved:?}"));
+                }
+            }
+            _ => return Err("not a tool fact".into()),
+        }
+        Ok(())
     }
 
     fn preview_png(&self, colours: usize, at: &str) {
