@@ -21,6 +21,7 @@ pub(super) struct Phase {
 }
 
 /// One target of the expanded plan.
+#[derive(Clone)]
 pub(super) struct Step {
     pub(super) world_from_tcp: Option<Isometry3<f64>>,
     pub(super) position: [f64; 3],
@@ -34,6 +35,7 @@ pub(super) struct Step {
 }
 
 /// The expanded plan of one grasp/placement choice.
+#[derive(Clone)]
 pub(super) struct Expansion {
     pub(super) steps: Vec<Step>,
     pub(super) grasps: Vec<PlannedGrasp>,
@@ -146,8 +148,92 @@ pub(super) enum Choices {
     Place(Vec<Placement>),
 }
 
+/// What candidates are planned with: the scene, the robot, its tool and base attachments.
+struct Planner<'a> {
+    model: &'a SceneModel,
+    robot: &'a PlacedRobot,
+    tool: std::sync::Arc<orcestra_robot_model::LoadedTool>,
+    base: Attachments,
+    options: &'a GraspOptions,
+}
+
+impl Planner<'_> {
+    /// The grasp candidates of `object` at waypoint `index`, free ones first.
+    fn grasps(&self, object: &str, index: usize) -> Result<Vec<Grasp>, RejectionReason> {
+        let scene = self.model.scene();
+        let ignore = self.base.phase(None, Some(object.to_owned()));
+        let candidates = orcestra_grasp::grasp_candidates(
+            scene,
+            self.robot,
+            &self.tool,
+            object,
+            index,
+            self.options,
+        )?;
+        let candidates = free_first(candidates, |g| {
+            let poses = [g.world_from_tcp, g.world_from_pre_grasp];
+            tool_free(
+                self.model,
+                self.robot,
+                &ignore,
+                &self.tool.flange_from_tcp,
+                &poses,
+            )
+        });
+        if candidates.is_empty() {
+            return Err(RejectionReason::NoGrasp {
+                label: object.to_owned(),
+                detail: "no grasp candidate".into(),
+            });
+        }
+        Ok(candidates)
+    }
+
+    /// The placements of `grasp`'s object at the release target, free ones first.
+    fn placements(
+        &self,
+        grasp: &Grasp,
+        target: &WorldTcpTarget,
+        index: usize,
+    ) -> Result<Vec<Placement>, RejectionReason> {
+        let point = PlaceTarget::Point(target.position);
+        let ignore = self.base.phase(None, Some(grasp.object.clone()));
+        let candidates = orcestra_grasp::placement_candidates(
+            self.model.scene(),
+            self.robot,
+            grasp,
+            &point,
+            index,
+            self.options,
+        )?;
+        let candidates = free_first(candidates, |p| {
+            let poses = [
+                p.world_from_tcp,
+                p.world_from_pre_place,
+                p.world_from_retreat,
+            ];
+            tool_free(
+                self.model,
+                self.robot,
+                &ignore,
+                &self.tool.flange_from_tcp,
+                &poses,
+            )
+        });
+        if candidates.is_empty() {
+            return Err(RejectionReason::PlacementUnsupported {
+                label: grasp.object.clone(),
+                position: target.position,
+                detail: "no placement candidate".into(),
+            });
+        }
+        Ok(candidates)
+    }
+}
+
 /// Plans every grasp's candidates and every release's placements (placed with the grasp
-/// held at that point: the first candidate's hold).
+/// held at that point: the first candidate's hold). Recorded poses (an episode's targets
+/// with an orientation) are replayed as recorded.
 pub(super) fn choices(
     model: &SceneModel,
     robot: &PlacedRobot,
@@ -157,104 +243,54 @@ pub(super) fn choices(
 ) -> Result<Vec<Option<Choices>>, Vec<RejectionReason>> {
     let collision = ArmCollision::new(model, robot, arm.chain(), &model.current_joints(robot))
         .map_err(|r| vec![r])?;
-    let base = collision.attachments();
+    let base = collision.attachments().clone();
     let tool = base.tool().cloned().ok_or_else(|| {
         vec![RejectionReason::NoGripper {
             robot_id: robot.id.clone(),
             detail: "no tool is mounted (the scene's `tool` for this robot)".into(),
         }]
     })?;
-    let scene = model.scene();
+    let planner = Planner {
+        model,
+        robot,
+        tool,
+        base,
+        options,
+    };
     let mut held = current_hold(model, robot, arm);
     let mut reasons = Vec::new();
     let mut out = Vec::with_capacity(world_targets.len());
     for (index, target) in world_targets.iter().enumerate() {
-        if target.orientation.is_some() {
-            // Recorded poses (an episode): replayed as recorded.
-            if let Some(GripperAction::Grasp { object }) = &target.gripper {
-                if !scene.objects.iter().any(|o| &o.label == object) {
+        let choice = match (&target.gripper, target.orientation.is_some()) {
+            (Some(GripperAction::Grasp { object }), true) => {
+                held = None;
+                if !model.scene().objects.iter().any(|o| &o.label == object) {
                     reasons.push(RejectionReason::UnknownObject {
                         index,
                         label: object.clone(),
                     });
                 }
-                held = None;
+                Ok(None)
             }
-            out.push(None);
-            continue;
-        }
-        match &target.gripper {
-            None => out.push(None),
-            Some(GripperAction::Grasp { object }) => {
-                match orcestra_grasp::grasp_candidates(scene, robot, &tool, object, index, options)
-                    .map(|c| {
-                        free_first(c, |g| {
-                            let ignore = base.phase(None, Some(object.clone()));
-                            tool_free(
-                                model,
-                                robot,
-                                &ignore,
-                                &tool.flange_from_tcp,
-                                &[g.world_from_tcp, g.world_from_pre_grasp],
-                            )
-                        })
-                    }) {
-                    Ok(c) if !c.is_empty() => {
-                        held = Some(c[0].clone());
-                        out.push(Some(Choices::Grasp(c)));
-                    }
-                    Ok(_) => {
-                        reasons.push(RejectionReason::NoGrasp {
-                            label: object.clone(),
-                            detail: "no grasp candidate".into(),
-                        });
-                        out.push(None);
-                    }
-                    Err(r) => {
-                        reasons.push(r);
-                        out.push(None);
-                    }
-                }
+            (None, _) | (Some(_), true) => Ok(None),
+            (Some(GripperAction::Grasp { object }), false) => {
+                planner.grasps(object, index).map(|c| {
+                    held = c.first().cloned();
+                    Some(Choices::Grasp(c))
+                })
             }
-            Some(GripperAction::Release) => {
-                let Some(grasp) = held.take() else {
-                    out.push(None);
-                    continue;
-                };
-                let point = PlaceTarget::Point(target.position);
-                let ignore = base.phase(None, Some(grasp.object.clone()));
-                match orcestra_grasp::placement_candidates(
-                    scene, robot, &grasp, &point, index, options,
-                )
-                .map(|c| {
-                    free_first(c, |p| {
-                        tool_free(
-                            model,
-                            robot,
-                            &ignore,
-                            &tool.flange_from_tcp,
-                            &[
-                                p.world_from_tcp,
-                                p.world_from_pre_place,
-                                p.world_from_retreat,
-                            ],
-                        )
-                    })
-                }) {
-                    Ok(p) if !p.is_empty() => out.push(Some(Choices::Place(p))),
-                    Ok(_) => {
-                        reasons.push(RejectionReason::PlacementUnsupported {
-                            label: grasp.object.clone(),
-                            position: target.position,
-                            detail: "no placement candidate".into(),
-                        });
-                        out.push(None);
-                    }
-                    Err(r) => {
-                        reasons.push(r);
-                        out.push(None);
-                    }
-                }
+            (Some(GripperAction::Release), false) => match held.take() {
+                None => Ok(None),
+                Some(grasp) => planner
+                    .placements(&grasp, target, index)
+                    .map(|p| Some(Choices::Place(p))),
+            },
+        };
+        match choice {
+            Ok(c) => out.push(c),
+            Err(r) => {
+                reasons.push(r);
+                out.push(None);
             }
         }
     }
@@ -262,6 +298,110 @@ pub(super) fn choices(
         Ok(out)
     } else {
         Err(reasons)
+    }
+}
+
+/// The expansion under way: the steps so far and the phase the next one is reached in.
+struct Expander {
+    phase: Phase,
+    steps: Vec<Step>,
+    grasps: Vec<PlannedGrasp>,
+    holds: Vec<(String, Isometry3<f64>)>,
+    held: Option<Grasp>,
+    release_pending: bool,
+}
+
+impl Expander {
+    fn push(&mut self, pose: Isometry3<f64>, straight: bool, action: Option<GripperAction>) {
+        self.steps.push(Step {
+            world_from_tcp: Some(pose),
+            position: position_of(&pose),
+            joints: None,
+            straight,
+            action,
+            phase: self.phase.clone(),
+        });
+    }
+
+    /// A target as given: a plain waypoint, or a recorded (episode) grasp or release at its
+    /// recorded pose, the phases around it as for a planned one.
+    fn recorded(&mut self, model: &SceneModel, target: &WorldTcpTarget, follows_action: bool) {
+        let fixed = fixed_pose(target);
+        if let Some(GripperAction::Grasp { object }) = &target.gripper {
+            self.phase.ignore = Some(object.clone());
+        }
+        self.steps.push(Step {
+            world_from_tcp: fixed,
+            position: target.position,
+            joints: target.joints.clone(),
+            // Recorded approach, lift, lowering and retreat: straight as planned.
+            straight: fixed.is_some() && (target.gripper.is_some() || follows_action),
+            action: target.gripper.clone(),
+            phase: self.phase.clone(),
+        });
+        match &target.gripper {
+            Some(GripperAction::Grasp { object }) => {
+                if let Some(pose) = fixed
+                    && let Some(o) = model.scene().objects.iter().find(|o| &o.label == object)
+                {
+                    self.holds
+                        .push((object.clone(), pose.inverse() * o.world_from_object));
+                }
+                self.phase.carried = Some(object.clone());
+            }
+            Some(GripperAction::Release) => {
+                self.phase.carried = None;
+                self.release_pending = true;
+            }
+            None if self.release_pending => {
+                self.phase.ignore = None;
+                self.release_pending = false;
+            }
+            None => {}
+        }
+    }
+
+    /// Approach, grasp and lift of a planned grasp.
+    fn grasp(&mut self, g: &Grasp) {
+        self.push(g.world_from_pre_grasp, false, None);
+        self.phase.ignore = Some(g.object.clone());
+        self.grasps.push(PlannedGrasp {
+            object: g.object.clone(),
+            style: style_name(g.style).to_owned(),
+            approach_opening_m: g.approach_opening_m,
+            object_width_m: g.object_width_m,
+            grasp_target: self.steps.len(),
+            release_target: None,
+            support: None,
+            planned_position: None,
+        });
+        let action = GripperAction::Grasp {
+            object: g.object.clone(),
+        };
+        self.push(g.world_from_tcp, true, Some(action));
+        self.phase.carried = Some(g.object.clone());
+        self.push(g.world_from_lift, true, None);
+        self.holds.push((g.object.clone(), g.tcp_from_object));
+        self.held = Some(g.clone());
+    }
+
+    /// Lowering, release and retreat of a planned placement.
+    fn place(&mut self, p: &Placement) {
+        let label = self.held.take().map(|g| g.object).unwrap_or_default();
+        self.push(p.world_from_pre_place, false, None);
+        let release_target = self.steps.len();
+        if let Some(planned) = self.grasps.iter_mut().rev().find(|g| g.object == label) {
+            planned.release_target = Some(release_target);
+            planned.support = Some(p.support.clone());
+            // Where it comes to rest: released `release_drop_m` above its support.
+            let mut rest = position_of(&p.world_from_object);
+            rest[2] -= GraspOptions::default().release_drop_m;
+            planned.planned_position = Some(rest);
+        }
+        self.push(p.world_from_tcp, true, Some(GripperAction::Release));
+        self.phase.carried = None;
+        self.push(p.world_from_retreat, true, None);
+        self.phase.ignore = None;
     }
 }
 
@@ -275,122 +415,42 @@ pub(super) fn expand(
     choices: &[Option<Choices>],
     pick: &[usize],
 ) -> Expansion {
-    let mut held = current_hold(model, robot, arm);
-    let mut phase = Phase {
-        carried: held.as_ref().map(|g| g.object.clone()),
-        ignore: held.as_ref().map(|g| g.object.clone()),
-    };
-    let mut steps = Vec::new();
-    let mut grasps: Vec<PlannedGrasp> = Vec::new();
-    let mut holds = Vec::new();
-    if let Some(g) = &held {
-        holds.push((g.object.clone(), g.tcp_from_object));
-    }
-    let step = |pose: Isometry3<f64>, straight: bool, action, phase: &Phase| Step {
-        world_from_tcp: Some(pose),
-        position: position_of(&pose),
-        joints: None,
-        straight,
-        action,
-        phase: phase.clone(),
+    let held = current_hold(model, robot, arm);
+    let mut x = Expander {
+        phase: Phase {
+            carried: held.as_ref().map(|g| g.object.clone()),
+            ignore: held.as_ref().map(|g| g.object.clone()),
+        },
+        steps: Vec::new(),
+        grasps: Vec::new(),
+        holds: held
+            .iter()
+            .map(|g| (g.object.clone(), g.tcp_from_object))
+            .collect(),
+        held,
+        release_pending: false,
     };
     let mut action_index = 0;
-    let mut release_pending = false;
     let mut after_action = false;
     for (target, choice) in world_targets.iter().zip(choices) {
         let k = pick.get(action_index).copied().unwrap_or(0);
         let follows_action = std::mem::replace(&mut after_action, target.gripper.is_some());
         match choice {
-            None => {
-                let fixed = fixed_pose(target);
-                // A recorded (episode) grasp or release: its pose as recorded, the phases
-                // around it as for a planned one.
-                if let Some(GripperAction::Grasp { object }) = &target.gripper {
-                    phase.ignore = Some(object.clone());
-                }
-                steps.push(Step {
-                    world_from_tcp: fixed,
-                    position: target.position,
-                    joints: target.joints.clone(),
-                    // Recorded approach, lift, lowering and retreat: straight as planned.
-                    straight: fixed.is_some() && (target.gripper.is_some() || follows_action),
-                    action: target.gripper.clone(),
-                    phase: phase.clone(),
-                });
-                match &target.gripper {
-                    Some(GripperAction::Grasp { object }) => {
-                        if let Some(pose) = fixed
-                            && let Some(o) =
-                                model.scene().objects.iter().find(|o| &o.label == object)
-                        {
-                            holds.push((object.clone(), pose.inverse() * o.world_from_object));
-                        }
-                        phase.carried = Some(object.clone());
-                    }
-                    Some(GripperAction::Release) => {
-                        phase.carried = None;
-                        release_pending = true;
-                    }
-                    None if release_pending => {
-                        phase.ignore = None;
-                        release_pending = false;
-                    }
-                    None => {}
-                }
-            }
+            None => x.recorded(model, target, follows_action),
             Some(Choices::Grasp(candidates)) => {
                 action_index += 1;
-                let g = &candidates[k.min(candidates.len() - 1)];
-                steps.push(step(g.world_from_pre_grasp, false, None, &phase));
-                phase.ignore = Some(g.object.clone());
-                grasps.push(PlannedGrasp {
-                    object: g.object.clone(),
-                    style: style_name(g.style).to_owned(),
-                    approach_opening_m: g.approach_opening_m,
-                    object_width_m: g.object_width_m,
-                    grasp_target: steps.len(),
-                    release_target: None,
-                    support: None,
-                    planned_position: None,
-                });
-                let action = Some(GripperAction::Grasp {
-                    object: g.object.clone(),
-                });
-                steps.push(step(g.world_from_tcp, true, action, &phase));
-                phase.carried = Some(g.object.clone());
-                steps.push(step(g.world_from_lift, true, None, &phase));
-                holds.push((g.object.clone(), g.tcp_from_object));
-                held = Some(g.clone());
+                x.grasp(&candidates[k.min(candidates.len() - 1)]);
             }
             Some(Choices::Place(candidates)) => {
                 action_index += 1;
-                let p = &candidates[k.min(candidates.len() - 1)];
-                let label = held.take().map(|g| g.object).unwrap_or_default();
-                steps.push(step(p.world_from_pre_place, false, None, &phase));
-                if let Some(planned) = grasps.iter_mut().rev().find(|g| g.object == label) {
-                    planned.release_target = Some(steps.len());
-                    planned.support = Some(p.support.clone());
-                    // Where it comes to rest: released `release_drop_m` above its support.
-                    let mut rest = position_of(&p.world_from_object);
-                    rest[2] -= GraspOptions::default().release_drop_m;
-                    planned.planned_position = Some(rest);
-                }
-                steps.push(step(
-                    p.world_from_tcp,
-                    true,
-                    Some(GripperAction::Release),
-                    &phase,
-                ));
-                phase.carried = None;
-                steps.push(step(p.world_from_retreat, true, None, &phase));
-                phase.ignore = None;
+                x.place(&candidates[k.min(candidates.len() - 1)]);
             }
         }
     }
     Expansion {
-        steps,
-        grasps,
-        holds,
+        steps: x.steps,
+        grasps: x.grasps,
+        holds: x.holds,
     }
 }
 

@@ -118,6 +118,147 @@ pub fn check(
     Err(first_reasons.unwrap_or_default())
 }
 
+/// Where the next group of steps starts: one straight step alone, else the steps of one
+/// phase up to and including the next gripper action.
+fn group_end(steps: &[expand::Step], first: usize) -> usize {
+    let mut end = first + 1;
+    while end < steps.len()
+        && !steps[first].straight
+        && !steps[end].straight
+        && steps[end].phase == steps[first].phase
+        && steps[end - 1].action.is_none()
+    {
+        end += 1;
+    }
+    end
+}
+
+/// The motion of one group of steps from `q`, with its phase's predicate.
+#[allow(clippy::too_many_arguments)]
+fn group_motion(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    arm: &ArmKinematics,
+    base: &ArmCollision<'_>,
+    expansion: &Expansion,
+    group: &[expand::Step],
+    q: &[f64],
+    rate: f64,
+    planning: &PlanningOptions,
+) -> Result<JointSpaceMotion, Vec<RejectionReason>> {
+    let flange_from_tcp = base
+        .attachments()
+        .tool()
+        .map(|t| t.flange_from_tcp)
+        .unwrap_or_else(Isometry3::identity);
+    let attachments = phase_attachments(
+        model,
+        base.attachments(),
+        &flange_from_tcp,
+        &expansion.holds,
+        &group[0].phase,
+    );
+    let collision = base.with_attachments(attachments);
+    let base_from_world = robot.world_from_base.inverse();
+    let waypoints: Vec<TcpWaypoint> = group
+        .iter()
+        .map(|s| TcpWaypoint {
+            position: base_from_world * nalgebra::Point3::from(s.position),
+            orientation: s
+                .world_from_tcp
+                .map(|p| base_from_world.rotation * p.rotation),
+        })
+        .collect();
+    if group[0].straight {
+        return straight_motion(arm, &collision, q, &waypoints, rate);
+    }
+    let recorded: Vec<Option<Vec<f64>>> = group.iter().map(|s| s.joints.clone()).collect();
+    let targets = joint_targets(&waypoints, &recorded);
+    let freedom = tool_freedom(robot, planning);
+    phase_motion(arm, &collision, q, &targets, &freedom, planning, rate)
+}
+
+/// The expansion with an IK branch chosen at every step a straight approach or lowering
+/// starts from (pre-grasp, pre-place): the branch nearest the previous configuration from
+/// which the straight moves that follow are free and within reach — the joint-space move
+/// before then ends in it. Steps where no branch works keep the planner's choice (and its
+/// refusal).
+fn with_approach_branches(
+    model: &SceneModel,
+    robot: &PlacedRobot,
+    arm: &ArmKinematics,
+    base: &ArmCollision<'_>,
+    expansion: &Expansion,
+    q_start: &[f64],
+    rate: f64,
+) -> Expansion {
+    let mut out = expansion.clone();
+    let base_from_world = robot.world_from_base.inverse();
+    let mut q_previous = q_start.to_vec();
+    for i in 0..out.steps.len() {
+        let starts_straight = out.steps.get(i + 1).is_some_and(|s| s.straight);
+        let (Some(pose), false, true) = (
+            out.steps[i].world_from_tcp,
+            out.steps[i].straight,
+            starts_straight && out.steps[i].joints.is_none(),
+        ) else {
+            if let Some(q) = &out.steps[i].joints {
+                q_previous = q.clone();
+            }
+            continue;
+        };
+        let mut branches = arm.all_closed_form_solutions(&(base_from_world * pose));
+        branches.sort_by(|a, b| {
+            sweep::largest_joint_step(&q_previous, a)
+                .total_cmp(&sweep::largest_joint_step(&q_previous, b))
+        });
+        let straight_from = |q0: &[f64]| -> bool {
+            let mut q = q0.to_vec();
+            let mut k = i + 1;
+            while k < out.steps.len() && out.steps[k].straight {
+                let group = &out.steps[k..k + 1];
+                match group_motion(
+                    model,
+                    robot,
+                    arm,
+                    base,
+                    expansion,
+                    group,
+                    &q,
+                    rate,
+                    &PlanningOptions::default(),
+                ) {
+                    Ok(m) => q = m.plan.target_joints.last().cloned().unwrap_or(q),
+                    Err(_) => return false,
+                }
+                k += 1;
+            }
+            true
+        };
+        let attachments = phase_attachments(
+            model,
+            base.attachments(),
+            &base
+                .attachments()
+                .tool()
+                .map(|t| t.flange_from_tcp)
+                .unwrap_or_else(Isometry3::identity),
+            &expansion.holds,
+            &out.steps[i].phase,
+        );
+        let collision = base.with_attachments(attachments);
+        if let Some(q) = branches
+            .into_iter()
+            .take(8)
+            .find(|q| collision.is_free(q) && straight_from(q))
+        {
+            q_previous = q.clone();
+            out.steps[i].joints = Some(q);
+        }
+    }
+    out
+}
+
 /// Plans the expanded steps phase by phase and assembles the preview.
 fn plan_expansion(
     model: &SceneModel,
@@ -127,67 +268,27 @@ fn plan_expansion(
     rate: f64,
     planning: &PlanningOptions,
 ) -> Result<Preview, Vec<RejectionReason>> {
-    let q_start = model.current_joints(robot);
-    let base = ArmCollision::new(model, robot, arm.chain(), &q_start).map_err(|r| vec![r])?;
-    let flange_from_tcp = base
-        .attachments()
-        .tool()
-        .map(|t| t.flange_from_tcp)
-        .unwrap_or_else(Isometry3::identity);
-    let base_from_world = robot.world_from_base.inverse();
-    let freedom = tool_freedom(robot, planning);
-    let mut trajectory: Option<JointTrajectory> = None;
+    let mut q = model.current_joints(robot);
+    let base = ArmCollision::new(model, robot, arm.chain(), &q).map_err(|r| vec![r])?;
+    let expansion = &with_approach_branches(model, robot, arm, &base, expansion, &q, rate);
+    let mut trajectory = JointTrajectory::default();
     let mut events = Vec::new();
     let mut target_joints = Vec::new();
     let mut orientations: Vec<UnitQuaternion<f64>> = Vec::new();
-    let mut q = q_start.clone();
     let mut first = 0;
     while first < expansion.steps.len() {
-        let phase = &expansion.steps[first].phase;
-        let mut end = first + 1;
-        while end < expansion.steps.len()
-            && !expansion.steps[first].straight
-            && !expansion.steps[end].straight
-            && expansion.steps[end].phase == *phase
-            && expansion.steps[end - 1].action.is_none()
-        {
-            end += 1;
-        }
+        let end = group_end(&expansion.steps, first);
         let group = &expansion.steps[first..end];
-        let attachments = phase_attachments(
-            model,
-            base.attachments(),
-            &flange_from_tcp,
-            &expansion.holds,
-            phase,
-        );
-        let collision = base.with_attachments(attachments);
-        let waypoints: Vec<TcpWaypoint> = group
-            .iter()
-            .map(|s| TcpWaypoint {
-                position: base_from_world * nalgebra::Point3::from(s.position),
-                orientation: s
-                    .world_from_tcp
-                    .map(|p| base_from_world.rotation * p.rotation),
-            })
-            .collect();
-        let recorded: Vec<Option<Vec<f64>>> = group.iter().map(|s| s.joints.clone()).collect();
-        let targets = joint_targets(&waypoints, &recorded);
-        let motion = if group[0].straight {
-            straight_motion(arm, &collision, &q, &waypoints, rate)
-        } else {
-            phase_motion(arm, &collision, &q, &targets, &freedom, planning, rate)
-        };
-        let motion = motion.map_err(|mut reasons| {
-            for r in &mut reasons {
-                renumber(r, first);
-            }
-            reasons
-        })?;
         let JointSpaceMotion {
             plan,
             trajectory: mut part,
-        } = motion;
+        } = group_motion(
+            model, robot, arm, &base, expansion, group, &q, rate, planning,
+        )
+        .map_err(|mut reasons| {
+            reasons.iter_mut().for_each(|r| renumber(r, first));
+            reasons
+        })?;
         if let Some(last) = part.points.last().cloned()
             && let Some(action) = &group[group.len() - 1].action
         {
@@ -195,9 +296,8 @@ fn plan_expansion(
                 GripperAction::Grasp { .. } => GRASP_DWELL_S,
                 GripperAction::Release => RELEASE_DWELL_S,
             };
-            let offset = trajectory.as_ref().map_or(0.0, JointTrajectory::duration);
             events.push(GripperEvent {
-                time_from_start: offset + last.time_from_start,
+                time_from_start: trajectory.duration() + last.time_from_start,
                 dwell_s: dwell,
                 action: action.clone(),
             });
@@ -206,19 +306,19 @@ fn plan_expansion(
         q = plan.target_joints.last().cloned().unwrap_or(q);
         target_joints.extend(plan.target_joints);
         orientations.extend(plan.target_orientations);
-        trajectory = Some(match trajectory {
-            None => part,
-            Some(t) => sweep::concatenate(t, part),
-        });
+        trajectory = if trajectory.points.is_empty() {
+            part
+        } else {
+            sweep::concatenate(trajectory, part)
+        };
         first = end;
     }
-    let mut joint_trajectory = trajectory.unwrap_or_default();
-    joint_trajectory.gripper_events = events;
+    trajectory.gripper_events = events;
     Ok(preview(
         robot,
         arm,
         expansion,
-        joint_trajectory,
+        trajectory,
         target_joints,
         &orientations,
     ))
