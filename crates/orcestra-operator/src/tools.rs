@@ -76,7 +76,7 @@ impl Operator {
 }
 
 /// What a previewed plan's grasps will do, one line each: `grasp orange cube (top_down,
-/// 50 mm), put down on surface:table_b at (0.40, -0.30, 0.78)`. Empty for a plan without
+/// 50 mm), put down on surface:table_b at (0.160, 0.480, 0.775)`. Empty for a plan without
 /// grasps.
 pub fn grasp_notes(preview: &Preview) -> Vec<String> {
     let Preview::Arm { grasps, .. } = preview else {
@@ -93,7 +93,7 @@ pub fn grasp_notes(preview: &Preview) -> Vec<String> {
             match (&g.support, g.planned_position, g.release_target) {
                 (support, Some([x, y, z]), _) => {
                     let on = support.as_deref().unwrap_or("its support");
-                    line.push_str(&format!(", put down on {on} at ({x:.2}, {y:.2}, {z:.2})"));
+                    line.push_str(&format!(", put down on {on} at ({x:.3}, {y:.3}, {z:.3})"));
                 }
                 (Some(on), None, _) => line.push_str(&format!(", put down on {on}")),
                 (None, None, Some(_)) => line.push_str(", released"),
@@ -112,7 +112,7 @@ pub fn execution_notes(report: &ExecutionReport) -> Vec<String> {
         .iter()
         .map(|m| {
             let [x, y, z] = m.final_position;
-            format!("{} ended at ({x:.2}, {y:.2}, {z:.2})", m.label)
+            format!("{} ended at ({x:.3}, {y:.3}, {z:.3})", m.label)
         })
         .collect();
     lines.extend(
