@@ -57,6 +57,9 @@ use crate::world::TwinWorld;
 pub const GRASP_FORCE_FRACTION: f64 = 0.25;
 /// Steps (2 ms each) the pads may press too weakly before the object counts as dropped.
 pub const WEAK_GRASP_STEPS: u32 = 10;
+/// Distance within which a welded grasp's pad still counts as on the object, m.
+const PAD_TOUCH_M: f64 = 0.002;
+
 /// Slip relative to the TCP beyond which an unwelded (friction) grasp counts as lost, m.
 pub const FRICTION_DROP_SLIP_M: f64 = 0.02;
 /// Contact distance within which the vacuum plate seals, m.
@@ -208,6 +211,18 @@ impl TwinWorld {
             tool.jaws = command;
         }
         self.write_jaw_targets(r);
+    }
+
+    /// Whether one of `colliders` touches collider `other` (a contact within
+    /// [`PAD_TOUCH_M`]).
+    fn pad_touches(&self, colliders: &[ColliderHandle], other: ColliderHandle) -> bool {
+        colliders.iter().any(|&c| {
+            self.phys
+                .narrow_phase
+                .contact_pair(c, other)
+                .and_then(|p| p.find_deepest_contact())
+                .is_some_and(|(_, contact)| contact.dist <= PAD_TOUCH_M)
+        })
     }
 
     /// Normal force of the contacts between `colliders` and collider `other`, N.
@@ -365,6 +380,14 @@ impl TwinWorld {
             None
         };
         tracing::debug!(robot = %self.robots[r].id, object = %self.objects[object].label, "grasp established");
+        if weld.is_some() && !vacuum {
+            let hold = self
+                .robot_tool_joints(r)
+                .iter()
+                .map(|q| (q - crate::tool::HOLD_INTERFERENCE_M).max(0.0))
+                .collect();
+            self.set_jaws(r, JawCommand::Hold(hold));
+        }
         let time_s = self.time_s;
         if let Some(tool) = &mut self.robots[r].tool {
             tool.held = Some(Held {
@@ -407,9 +430,15 @@ impl TwinWorld {
             ToolKind::ParallelJaw(jaw) => {
                 let need = GRASP_FORCE_FRACTION * jaw.grip_force_n;
                 let target = self.objects[object].collider;
-                tool.pads
-                    .iter()
-                    .all(|p| self.contact_force(p, target) >= need)
+                if held.weld.is_some() {
+                    // Welded, the jaws hold where they met the object (they would creep
+                    // through it under a constant force): both pads must stay on it.
+                    tool.pads.iter().all(|p| self.pad_touches(p, target))
+                } else {
+                    tool.pads
+                        .iter()
+                        .all(|p| self.contact_force(p, target) >= need)
+                }
             }
             ToolKind::Vacuum(_) => true,
         };

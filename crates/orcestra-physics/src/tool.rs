@@ -33,13 +33,21 @@ use crate::world::TwinWorld;
 const JAW_MOTOR_DAMPING: f64 = 2000.0;
 
 /// What the jaws are told to do.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) enum JawCommand {
     /// Open at jaw speed (and press against the open stop).
     Open,
     /// Close at jaw speed until they press with the grip force.
     Close,
+    /// Hold each jaw (tool joint order) at its coordinate, m: once an object is welded the
+    /// jaws hold [`HOLD_INTERFERENCE_M`] inside where they met it on a soft spring, instead
+    /// of closing on (measured: with one substep, a jaw pressing a welded object with a
+    /// constant force creeps through it, ~0.05 mm per step).
+    Hold(Vec<f64>),
 }
+
+/// How far past the contact a holding jaw is driven, m.
+pub(crate) const HOLD_INTERFERENCE_M: f64 = 0.0005;
 
 /// An object held by a tool.
 #[derive(Debug, Clone)]
@@ -204,16 +212,32 @@ impl TwinWorld {
         };
         let speed = match tool.jaws {
             JawCommand::Open => jaw.jaw_speed_m_s,
-            JawCommand::Close => -jaw.jaw_speed_m_s,
+            JawCommand::Close | JawCommand::Hold(_) => -jaw.jaw_speed_m_s,
         };
-        for dof in &tool.body.dofs {
+        // A soft spring: the grip force at 4 mm, so the hold presses lightly.
+        let stiffness = jaw.grip_force_n / 0.004;
+        for (i, dof) in tool.body.dofs.iter().enumerate() {
             if let DofHandle::Multibody(h) = dof.handle
                 && let Some((mb, id)) = self.phys.multibody_joints.get_mut(h)
                 && let Some(link) = mb.link_mut(id)
             {
-                link.joint
-                    .data
-                    .set_motor_velocity(dof.axis, speed, dof.gains.damping);
+                match &tool.jaws {
+                    JawCommand::Hold(targets) => {
+                        let target = targets.get(i).copied().unwrap_or(0.0);
+                        link.joint.data.set_motor(
+                            dof.axis,
+                            target,
+                            0.0,
+                            stiffness,
+                            dof.gains.damping,
+                        );
+                    }
+                    _ => {
+                        link.joint
+                            .data
+                            .set_motor(dof.axis, 0.0, speed, 0.0, dof.gains.damping);
+                    }
+                }
             }
         }
     }

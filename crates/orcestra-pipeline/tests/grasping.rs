@@ -347,3 +347,47 @@ fn a_relocation_episode_saves_reloads_and_replays_the_grasp() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// While the cube is held the jaws stay on its faces (50 mm apart, not closed through it),
+/// and they open again after the release.
+#[test]
+fn the_jaws_hold_the_cube_at_its_width() {
+    let mut pipeline = Pipeline::new(pick_place_scene(), PipelineOptions::default()).unwrap();
+    let (_, proposal) = pipeline
+        .propose_command("move the orange cube to table b")
+        .unwrap();
+    let Validation::Valid(validated) = pipeline.validate(proposal) else {
+        panic!("valid")
+    };
+    let confirmed = pipeline.confirm(validated);
+    let mut twin = TwinWorld::from_scene(pipeline.scene()).unwrap();
+    let mut held_openings = Vec::new();
+    let mut last_opening = 0.0;
+    let mut observe = |w: &TwinWorld| {
+        let opening: f64 = w.tool_joint_positions("ur3").unwrap().iter().sum();
+        if w.held_object("ur3").unwrap().is_some() {
+            held_openings.push(opening);
+        }
+        last_opening = opening;
+    };
+    let execution = pipeline
+        .execute_observed(confirmed, &mut twin, Some(&mut observe))
+        .unwrap();
+    assert!(matches!(execution, Execution::Done(_)));
+    assert!(
+        held_openings.len() > 100,
+        "held for {} steps",
+        held_openings.len()
+    );
+    // After the jaws settle on the faces (the first 0.2 s of the hold).
+    for opening in &held_openings[100..] {
+        assert!(
+            (opening - 0.05).abs() < 0.002,
+            "jaws {opening} m apart on a 50 mm cube"
+        );
+    }
+    assert!(
+        last_opening > 0.08,
+        "open after the release: {last_opening}"
+    );
+}
