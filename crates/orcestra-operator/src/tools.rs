@@ -128,15 +128,8 @@ pub fn execution_notes(report: &ExecutionReport) -> Vec<String> {
 /// Why the twin stopped an execution, in words: the abort reason (a grasp abort names its
 /// object and what was seen), `None` when it completed.
 pub fn abort_text(report: &ExecutionReport) -> Option<String> {
-    if report.outcome.is_completed() {
-        return None;
+    match &report.outcome {
+        orcestra_pipeline::Outcome::Completed => None,
+        orcestra_pipeline::Outcome::Aborted { reason } => Some(reason.to_string()),
     }
-    // The physics crate's reasons have no `Display` (and this crate does not depend on it):
-    // their debug form names the variant and every field.
-    let text = format!("{:?}", report.outcome);
-    let text = text
-        .strip_prefix("Aborted { reason: ")
-        .and_then(|t| t.strip_suffix(" }"))
-        .unwrap_or(&text);
-    Some(text.to_owned())
 }

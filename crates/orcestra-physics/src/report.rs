@@ -204,3 +204,31 @@ pub struct ObjectMoved {
     /// Its world position at the report, m.
     pub final_position: [f64; 3],
 }
+
+impl std::fmt::Display for AbortReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AbortReason::Collision { link, with } => write!(f, "link `{link}` touched {with}"),
+            AbortReason::JointLimit {
+                joint,
+                value,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "joint `{joint}` at {value:.4} left its limits [{lower:.4}, {upper:.4}]"
+            ),
+            AbortReason::Unstable { what } => write!(f, "implausible state: {what}"),
+            AbortReason::NonFinite { what } => write!(f, "non-finite state: {what}"),
+            AbortReason::Unreachable { what } => write!(f, "unreachable: {what}"),
+            AbortReason::GraspFailed { object, detail } => {
+                write!(f, "the grasp of `{object}` failed: {detail}")
+            }
+            AbortReason::CarriedObjectCollision { object, with } => {
+                write!(f, "the carried `{object}` touched {with}")
+            }
+            AbortReason::ObjectDropped { object } => write!(f, "`{object}` was dropped"),
+            AbortReason::Timeout { after_s } => write!(f, "timed out after {after_s:.1} s"),
+        }
+    }
+}

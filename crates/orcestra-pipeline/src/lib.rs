@@ -36,7 +36,7 @@ pub use log::{LogEntry, PlanId, SessionLog, Stage};
 /// Why the embedded interpreter did not understand a command ([`Pipeline::propose_command`]).
 pub use orcestra_interpreter::InterpretError;
 /// The twin and its reports, as front ends see them (built by [`Pipeline::build_twin`]).
-pub use orcestra_physics::{ExecutionOptions, ExecutionReport, TwinWorld};
+pub use orcestra_physics::{AbortReason, ExecutionOptions, ExecutionReport, Outcome, TwinWorld};
 pub use pipeline::{Cancellable, EditRefused, Editable, Execution, Pipeline, PipelineOptions};
 pub use preview::{MovedObject, Preview};
 pub use replay::{Placement, ReplayReport, place_robot, replay_in_scene};
