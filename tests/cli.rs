@@ -400,8 +400,13 @@ fn plan_reports_the_objects_an_execution_moved() {
     assert_eq!(moved[0]["label"], "orange cube");
     let error = distance(&moved[0]["final_position"], &moved[0]["planned_position"]);
     assert!(error < 0.02, "{error} m from the plan");
-    assert!(moved[0]["final_position"][1].as_f64().unwrap() > 0.38, "on table b");
-    let slip = run["execution"]["grasps"][0]["max_slip_m"].as_f64().unwrap();
+    assert!(
+        moved[0]["final_position"][1].as_f64().unwrap() > 0.38,
+        "on table b"
+    );
+    let slip = run["execution"]["grasps"][0]["max_slip_m"]
+        .as_f64()
+        .unwrap();
     assert!(slip <= 0.005, "slipped {slip} m");
 
     let out = orcestra(&[

@@ -336,7 +336,8 @@ fn episode_versions_one_and_two_load_as_three_and_four_is_refused() {
     value["schema_version"] = serde_json::json!(4);
     let err = from_json_str::<Episode>(&value.to_string(), "future.json").unwrap_err();
     assert!(
-        err.to_string().contains("episode schema_version 4 is not supported"),
+        err.to_string()
+            .contains("episode schema_version 4 is not supported"),
         "{err}"
     );
 }
