@@ -408,24 +408,13 @@ fn robot_colliders(robot: &PlacedRobot, out: &mut Vec<Collider>) -> Result<(), G
     let world_from_links = model
         .world_link_poses(&robot.world_from_base, &q)
         .map_err(|e| robot_error(robot, e))?;
-    for (id, (link, world_from_link)) in model
-        .description
-        .links
-        .iter()
-        .zip(&world_from_links)
-        .enumerate()
-    {
-        for element in model.collision.link_shapes(id) {
-            out.push(Collider {
-                tag: ColliderTag::Robot {
-                    id: robot.id.clone(),
-                    link: link.name.clone(),
-                },
-                shape: link_shape(&element.geometry),
-                world_from_shape: pose_from_isometry(&(world_from_link * element.link_from_shape)),
-            });
-        }
-    }
+    link_colliders(
+        &robot.id,
+        &model.description,
+        &model.collision,
+        &world_from_links,
+        out,
+    );
     tool_colliders(robot, &model, &world_from_links, out);
     Ok(())
 }
@@ -453,17 +442,30 @@ fn tool_colliders(
     else {
         return;
     };
-    for (id, (link, world_from_link)) in tool
-        .description
-        .links
-        .iter()
-        .zip(&world_from_tool_links)
-        .enumerate()
+    link_colliders(
+        &robot.id,
+        &tool.description,
+        &tool.collision,
+        &world_from_tool_links,
+        out,
+    );
+}
+
+/// Every link's collision solids at `world_from_links`, tagged as links of robot `id`.
+fn link_colliders(
+    id: &str,
+    description: &orcestra_robot_model::RobotDescription,
+    collision: &orcestra_robot_model::CollisionModel,
+    world_from_links: &[nalgebra::Isometry3<f64>],
+    out: &mut Vec<Collider>,
+) {
+    for (index, (link, world_from_link)) in
+        description.links.iter().zip(world_from_links).enumerate()
     {
-        for element in tool.collision.link_shapes(id) {
+        for element in collision.link_shapes(index) {
             out.push(Collider {
                 tag: ColliderTag::Robot {
-                    id: robot.id.clone(),
+                    id: id.to_owned(),
                     link: link.name.clone(),
                 },
                 shape: link_shape(&element.geometry),

@@ -40,6 +40,43 @@ pub struct Carried {
     pub geometry: CollisionGeometry,
     /// Its frame in the arm's flange (tool link) frame.
     pub flange_from_object: Isometry3<f64>,
+    /// Objects it stands on when taken or is put down on: it may come close to them (not
+    /// into them) without the carry margin.
+    pub supports: Vec<String>,
+    /// Margin it keeps from everything else, m ([`CARRY_MARGIN_M`] on the moves between
+    /// places, [`STRAIGHT_CARRY_MARGIN_M`] on the straight lift and lowering).
+    pub margin_m: f64,
+}
+
+/// Margin a carried object keeps from everything but its supports on the joint-space moves
+/// between places, m: between two sweep samples (0.01 rad of joint motion) the far end of
+/// a long object on a long arm moves several millimetres — measured: a screwdriver carried
+/// past the blue cup with the sweep clear touched the cup on the twin; with 15 mm the
+/// planner goes round.
+pub const CARRY_MARGIN_M: f64 = 0.015;
+
+/// Margin on the straight lift and lowering (short, vertical, swept every centimetre), m.
+pub const STRAIGHT_CARRY_MARGIN_M: f64 = 0.003;
+
+/// The scene object `label` rests on (its bottom within 1 cm of that object's top, its
+/// centre over it), if any.
+pub fn resting_on(scene: &orcestra_plan::Scene, label: &str) -> Option<String> {
+    let object = scene.objects.iter().find(|o| o.label == label)?;
+    let centre = object.world_from_object.translation.vector;
+    let bottom = centre.z - object.shape.half_height();
+    scene
+        .objects
+        .iter()
+        .filter(|o| o.label != label)
+        .find(|o| {
+            let c = o.world_from_object.translation.vector;
+            let h = o.shape.half_extents();
+            let top = c.z + o.shape.half_height();
+            (bottom - top).abs() < 0.01
+                && (centre.x - c.x).abs() <= h[0].max(h[1])
+                && (centre.y - c.y).abs() <= h[0].max(h[1])
+        })
+        .map(|o| o.label.clone())
 }
 
 /// The tool and what it holds, checked with the arm's links.
@@ -123,6 +160,8 @@ impl Attachments {
                 label: label.clone(),
                 geometry: object_geometry(object),
                 flange_from_object: world_from_flange.inverse() * object.world_from_object,
+                supports: resting_on(model.scene(), label).into_iter().collect(),
+                margin_m: CARRY_MARGIN_M,
             });
             attachments.ignore_object = Some(label.clone());
         }
@@ -240,12 +279,20 @@ impl Attachments {
         }
         let carried = self.carried.as_ref()?;
         let pose = world_from_flange * carried.flange_from_object;
+        let is_support = |tag: &ColliderTag| matches!(tag, ColliderTag::Object { label } if carried.supports.contains(label));
+        let margin = clearance.max(carried.margin_m);
         let hit = model
             .colliders()
-            .first_within(&carried.geometry, &pose, clearance, |tag| {
+            .first_within(&carried.geometry, &pose, margin, |tag| {
                 own(tag)
                     || matches!(tag, ColliderTag::Surface { .. })
                     || is_object(tag, &carried_label)
+                    || is_support(tag)
+            })
+            .or_else(|| {
+                model
+                    .colliders()
+                    .first_overlap(&carried.geometry, &pose, |tag| !is_support(tag))
             });
         let with = hit.map(|tag| tag_text(&tag)).or_else(|| {
             let lowest = carried.geometry.lowest_z(&pose);

@@ -9,7 +9,9 @@ use orcestra_kinematics::ik::ArmKinematics;
 use orcestra_plan::{GripperAction, PlacedRobot, RejectionReason, WorldTcpTarget};
 
 use super::super::arm_plan::ArmCollision;
-use super::super::attachments::{Attachments, Carried, object_geometry};
+use super::super::attachments::{
+    Attachments, CARRY_MARGIN_M, Carried, STRAIGHT_CARRY_MARGIN_M, object_geometry, resting_on,
+};
 use super::PlannedGrasp;
 use crate::scene_model::SceneModel;
 
@@ -459,16 +461,37 @@ pub(super) fn phase_attachments(
     model: &SceneModel,
     base: &Attachments,
     tool_flange_from_tcp: &Isometry3<f64>,
-    holds: &[(String, Isometry3<f64>)],
+    expansion: &Expansion,
     phase: &Phase,
+    straight: bool,
 ) -> Attachments {
     let carried = phase.carried.as_ref().and_then(|label| {
         let object = model.scene().objects.iter().find(|o| &o.label == label)?;
-        let tcp_from_object = holds.iter().rev().find(|(l, _)| l == label)?.1;
+        let tcp_from_object = expansion.holds.iter().rev().find(|(l, _)| l == label)?.1;
+        // It may come close to what it stands on and to what it is put down on.
+        let mut supports: Vec<String> = resting_on(model.scene(), label).into_iter().collect();
+        supports.extend(
+            expansion
+                .grasps
+                .iter()
+                .filter(|g| &g.object == label)
+                .filter_map(|g| {
+                    g.support
+                        .as_deref()?
+                        .strip_prefix("object:")
+                        .map(str::to_owned)
+                }),
+        );
         Some(Carried {
             label: label.clone(),
             geometry: object_geometry(object),
             flange_from_object: tool_flange_from_tcp * tcp_from_object,
+            supports,
+            margin_m: if straight {
+                STRAIGHT_CARRY_MARGIN_M
+            } else {
+                CARRY_MARGIN_M
+            },
         })
     });
     base.phase(carried, phase.ignore.clone())

@@ -155,8 +155,9 @@ fn group_motion(
         model,
         base.attachments(),
         &flange_from_tcp,
-        &expansion.holds,
+        expansion,
         &group[0].phase,
+        group[0].straight,
     );
     let collision = base.with_attachments(attachments);
     let base_from_world = robot.world_from_base.inverse();
@@ -243,8 +244,9 @@ fn with_approach_branches(
                 .tool()
                 .map(|t| t.flange_from_tcp)
                 .unwrap_or_else(Isometry3::identity),
-            &expansion.holds,
+            expansion,
             &out.steps[i].phase,
+            false,
         );
         let collision = base.with_attachments(attachments);
         if let Some(q) = branches
