@@ -246,7 +246,7 @@ fn teach_check_show_and_hostile_episodes() {
     let hostile = [
         (
             "version.json",
-            text.replace("\"schema_version\": 2", "\"schema_version\": 7"),
+            text.replace("\"schema_version\": 3", "\"schema_version\": 7"),
             2,
             "schema_version 7",
         ),
