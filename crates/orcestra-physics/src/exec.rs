@@ -174,9 +174,9 @@ impl TwinWorld {
         }
         let gripper = self
             .prepare_gripper_task(r, &traj.gripper_events, traj.duration())
-            .map_err(|what| PhysicsError::InvalidTrajectory {
+            .map_err(|e| PhysicsError::InvalidTrajectory {
                 robot: robot.id.clone(),
-                what,
+                what: e.to_string(),
             })?;
         let names: Vec<&str> = robot.joint_names.iter().map(String::as_str).collect();
         let mut monitor = self.new_monitor(options, traj.joint_names.clone());

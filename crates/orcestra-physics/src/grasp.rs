@@ -89,6 +89,54 @@ pub(crate) struct GripperTask {
     pub allowed: Vec<usize>,
 }
 
+/// Why a trajectory's gripper events cannot run on a robot.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub(crate) enum GripperEventError {
+    /// Events for a robot without a tool.
+    #[error("the trajectory has gripper events but the robot carries no tool")]
+    NoTool,
+    /// A NaN or infinite time or dwell.
+    #[error("gripper event at {time_s} s (dwell {dwell_s} s) is not finite")]
+    NotFinite { time_s: f64, dwell_s: f64 },
+    /// A time before the start or after the end of the trajectory.
+    #[error(
+        "gripper event at {time_s} s (dwell {dwell_s} s) lies outside the trajectory's {duration_s} s"
+    )]
+    OutOfRange {
+        time_s: f64,
+        dwell_s: f64,
+        duration_s: f64,
+    },
+    /// A grasp of an object the scene does not have.
+    #[error("gripper event names no object `{0}`")]
+    UnknownObject(String),
+}
+
+/// Why a tool does not hold an object (yet).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub(crate) enum GraspProblem {
+    #[error("the robot carries no tool")]
+    NoTool,
+    #[error("the tool already holds `{0}`")]
+    HoldsOther(String),
+    #[error("it is fixed in the scene (it has no mass)")]
+    Fixed,
+    #[error("its weight of {weight_n:.1} N exceeds the {hold_n:.1} N the pads hold")]
+    TooHeavyForPads { weight_n: f64, hold_n: f64 },
+    #[error("nothing between the jaws")]
+    NothingBetweenJaws,
+    #[error("only one pad touches")]
+    OnePad,
+    #[error("the pads press with {0:.1} N and {1:.1} N, less than {2:.1} N")]
+    WeakPads(f64, f64, f64),
+    #[error("its weight of {weight_n:.1} N exceeds the plate's {capacity_n:.1} N")]
+    TooHeavyForPlate { weight_n: f64, capacity_n: f64 },
+    #[error("the plate does not touch the object")]
+    NoSeal,
+    #[error("the plate is tilted {tilt_deg:.1}° to the object's face (at most {max_deg:.1}°)")]
+    Tilted { tilt_deg: f64, max_deg: f64 },
+}
+
 impl TwinWorld {
     /// Checks and maps a trajectory's gripper events onto robot `r` (object names, a tool,
     /// times within the trajectory's `duration_s`).
@@ -97,7 +145,7 @@ impl TwinWorld {
         r: usize,
         events: &[GripperEvent],
         duration_s: f64,
-    ) -> Result<GripperTask, String> {
+    ) -> Result<GripperTask, GripperEventError> {
         let mut task = GripperTask::default();
         // A held object may be touched by the tool, events or not (its pads press on it).
         if let Some(h) = self.robots[r].tool.as_ref().and_then(|t| t.held.as_ref()) {
@@ -107,32 +155,33 @@ impl TwinWorld {
             return Ok(task);
         }
         if self.robots[r].tool.is_none() {
-            return Err("the trajectory has gripper events but the robot carries no tool".into());
+            return Err(GripperEventError::NoTool);
         }
         let mut sorted = events.to_vec();
         if let Some(e) = sorted
             .iter()
             .find(|e| !(e.time_from_start.is_finite() && e.dwell_s.is_finite()))
         {
-            return Err(format!(
-                "gripper event at {} s (dwell {} s) is not finite",
-                e.time_from_start, e.dwell_s
-            ));
+            return Err(GripperEventError::NotFinite {
+                time_s: e.time_from_start,
+                dwell_s: e.dwell_s,
+            });
         }
         if let Some(e) = sorted.iter().find(|e| {
             e.time_from_start < 0.0 || e.dwell_s < 0.0 || e.time_from_start > duration_s + 1e-9
         }) {
-            return Err(format!(
-                "gripper event at {} s (dwell {} s) lies outside the trajectory's {duration_s} s",
-                e.time_from_start, e.dwell_s
-            ));
+            return Err(GripperEventError::OutOfRange {
+                time_s: e.time_from_start,
+                dwell_s: e.dwell_s,
+                duration_s,
+            });
         }
         sorted.sort_by(|a, b| a.time_from_start.total_cmp(&b.time_from_start));
         for e in &sorted {
             let object = match &e.action {
                 GripperAction::Grasp { object } => {
                     let Some(i) = self.objects.iter().position(|o| &o.label == object) else {
-                        return Err(format!("gripper event names no object `{object}`"));
+                        return Err(GripperEventError::UnknownObject(object.clone()));
                     };
                     if !task.allowed.contains(&i) {
                         task.allowed.push(i);
@@ -181,7 +230,7 @@ impl TwinWorld {
                     Err(detail) if elapsed > event.time_from_start + event.dwell_s + 1e-9 => {
                         return Some(AbortReason::GraspFailed {
                             object: self.objects[object].label.clone(),
-                            detail,
+                            detail: detail.to_string(),
                         });
                     }
                     Err(_) => {}
@@ -236,22 +285,21 @@ impl TwinWorld {
     }
 
     /// Whether robot `r`'s tool holds object `object` now (`Err`: why not, in words).
-    fn grasp_state(&self, r: usize, object: usize) -> Result<(), String> {
+    fn grasp_state(&self, r: usize, object: usize) -> Result<(), GraspProblem> {
         let Some(tool) = &self.robots[r].tool else {
-            return Err("the robot carries no tool".into());
+            return Err(GraspProblem::NoTool);
         };
         if let Some(h) = &tool.held {
             return if h.object == object {
                 Ok(())
             } else {
-                Err(format!(
-                    "the tool already holds `{}`",
-                    self.objects[h.object].label
+                Err(GraspProblem::HoldsOther(
+                    self.objects[h.object].label.clone(),
                 ))
             };
         }
         if self.objects[object].body.is_none() {
-            return Err("it is fixed in the scene (it has no mass)".into());
+            return Err(GraspProblem::Fixed);
         }
         let target = self.objects[object].collider;
         let weight_n = self.object_mass(object) * self.gravity_n_per_kg();
@@ -261,30 +309,28 @@ impl TwinWorld {
                 // Two pads of friction μ pressing with the grip force hold at most this.
                 let hold_n = 2.0 * jaw.pad_friction * jaw.grip_force_n;
                 if weight_n > hold_n {
-                    return Err(format!(
-                        "its weight of {weight_n:.1} N exceeds the {hold_n:.1} N the pads hold"
-                    ));
+                    return Err(GraspProblem::TooHeavyForPads { weight_n, hold_n });
                 }
                 let f = [
                     self.contact_force(&tool.pads[0], target),
                     self.contact_force(&tool.pads[1], target),
                 ];
                 match (f[0] > 0.0, f[1] > 0.0) {
-                    (false, false) => Err("nothing between the jaws".into()),
-                    (true, false) | (false, true) => Err("only one pad touches".into()),
-                    _ if f[0] < need || f[1] < need => Err(format!(
-                        "the pads press with {:.1} N and {:.1} N, less than {need:.1} N",
-                        f[0], f[1]
-                    )),
+                    (false, false) => Err(GraspProblem::NothingBetweenJaws),
+                    (true, false) | (false, true) => Err(GraspProblem::OnePad),
+                    _ if f[0] < need || f[1] < need => {
+                        Err(GraspProblem::WeakPads(f[0], f[1], need))
+                    }
                     _ => Ok(()),
                 }
             }
             ToolKind::Vacuum(plate) => {
                 let capacity_n = plate.capacity_kg * self.gravity_n_per_kg();
                 if weight_n > capacity_n {
-                    return Err(format!(
-                        "its weight of {weight_n:.1} N exceeds the plate's {capacity_n:.1} N"
-                    ));
+                    return Err(GraspProblem::TooHeavyForPlate {
+                        weight_n,
+                        capacity_n,
+                    });
                 }
                 let sealed = tool.root_colliders.iter().any(|&c| {
                     self.phys
@@ -294,15 +340,14 @@ impl TwinWorld {
                         .is_some_and(|(_, contact)| contact.dist <= SEAL_CONTACT_M)
                 });
                 if !sealed {
-                    return Err("the plate does not touch the object".into());
+                    return Err(GraspProblem::NoSeal);
                 }
                 let tilt = self.seal_tilt(r, object).unwrap_or(f64::INFINITY);
                 if tilt > plate.max_tilt_rad {
-                    return Err(format!(
-                        "the plate is tilted {:.1}° to the object's face (at most {:.1}°)",
-                        tilt.to_degrees(),
-                        plate.max_tilt_rad.to_degrees()
-                    ));
+                    return Err(GraspProblem::Tilted {
+                        tilt_deg: tilt.to_degrees(),
+                        max_deg: plate.max_tilt_rad.to_degrees(),
+                    });
                 }
                 Ok(())
             }
