@@ -40,3 +40,11 @@ pub fn log(out: &Output) -> String {
 pub fn code(out: &Output) -> i32 {
     out.status.code().expect("exit code")
 }
+
+/// Distance between two JSON `[x, y, z]` points.
+pub fn distance(a: &serde_json::Value, b: &serde_json::Value) -> f64 {
+    (0..3)
+        .map(|i| (a[i].as_f64().unwrap() - b[i].as_f64().unwrap()).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}

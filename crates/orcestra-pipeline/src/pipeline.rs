@@ -525,11 +525,8 @@ fn apply_edit(plan: &mut MetricPlan, edit: &WaypointEdit) -> Result<(), Pipeline
             w.insert(
                 *index,
                 WorldTcpTarget {
-                    gripper: None,
-                    position: *position,
-                    orientation: None,
                     note: "edited".into(),
-                    joints: None,
+                    ..WorldTcpTarget::at(*position)
                 },
             );
         }

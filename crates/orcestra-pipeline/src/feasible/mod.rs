@@ -16,6 +16,7 @@
 pub mod arm;
 pub mod arm_plan;
 mod arm_reasons;
+mod arm_start;
 pub mod attachments;
 pub mod base;
 pub mod grasping;
