@@ -66,18 +66,23 @@ impl TwinWorld {
             .body
             .dofs
             .iter()
-            .map(|dof| match dof.handle {
-                DofHandle::Multibody(h) => self
-                    .phys
-                    .multibody_joints
-                    .get(h)
-                    .and_then(|(mb, id)| mb.link(id))
-                    .map_or(f64::NAN, |l| {
-                        robot_body::joint_coordinate(&l.joint.coords(), dof.axis)
-                    }),
-                DofHandle::Impulse(h) => self.impulse_joint_coordinate(h, dof.axis),
-            })
+            .map(|dof| self.dof_coordinate(dof))
             .collect()
+    }
+
+    /// The simulated coordinate of one joint (a robot's or its tool's), rad or m.
+    pub(crate) fn dof_coordinate(&self, dof: &robot_body::Dof) -> f64 {
+        match dof.handle {
+            DofHandle::Multibody(h) => self
+                .phys
+                .multibody_joints
+                .get(h)
+                .and_then(|(mb, id)| mb.link(id))
+                .map_or(f64::NAN, |l| {
+                    robot_body::joint_coordinate(&l.joint.coords(), dof.axis)
+                }),
+            DofHandle::Impulse(h) => self.impulse_joint_coordinate(h, dof.axis),
+        }
     }
 
     fn impulse_joint_coordinate(

@@ -251,17 +251,7 @@ impl TwinWorld {
         tool.body
             .dofs
             .iter()
-            .map(|dof| match dof.handle {
-                DofHandle::Multibody(h) => self
-                    .phys
-                    .multibody_joints
-                    .get(h)
-                    .and_then(|(mb, id)| mb.link(id))
-                    .map_or(f64::NAN, |l| {
-                        robot_body::joint_coordinate(&l.joint.coords(), dof.axis)
-                    }),
-                DofHandle::Impulse(_) => f64::NAN,
-            })
+            .map(|dof| self.dof_coordinate(dof))
             .collect()
     }
 
