@@ -6,10 +6,13 @@
 //!   `cargo clippy --workspace --all-targets -- -D warnings`, `cargo doc --no-deps` with
 //!   warnings denied, and `check-android`), then the manifest check, then installs missing Debian packages when run
 //!   as root (Mesa's software Vulkan, Xvfb, X client libraries), points the tests at the
-//!   vendor robot descriptions in `../shared/robots`, and runs
+//!   vendor robot descriptions in `../shared/robots`, makes the export-check venv
+//!   ([`pyenv`], its Python passed as `ORCESTRA_EXPORT_PYTHON`), and runs
 //!   `cargo test --workspace --release` once. `cargo xtask test --no-lint [cargo test
 //!   args..]` runs the tests alone (for iterating).
 //! - `cargo xtask lint`: the conventions alone; `cargo xtask layers`: the layering check.
+//! - `cargo xtask export-venv`: makes (or reuses) the export-check venv `target/export-venv`
+//!   alone and prints its Python.
 //! - `cargo xtask schemas`: regenerates `assets/schemas/*.schema.json` from the plan types.
 //! - `cargo xtask check-android`: type-checks the crates that go into the Quest APK for
 //!   `aarch64-linux-android` (adds the target with rustup when missing), so a desktop-only
@@ -27,6 +30,7 @@ use anyhow::{Context, Result, bail};
 
 mod apk;
 mod layers;
+mod pyenv;
 
 /// Debian packages the test suite needs, with the command that proves each is present:
 /// Mesa's software Vulkan driver (lavapipe) and the Vulkan loader for the offscreen render
@@ -72,13 +76,14 @@ fn main() -> ExitCode {
         Some("lint") => lint(),
         Some("layers") => check_layers(),
         Some("schemas") => schemas(),
+        Some("export-venv") => export_venv(),
         Some("check-android") => check_android(),
         Some("manifest-check") => apk::manifest_check(),
         Some("apk") => apk::apk(&args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask <test [--no-lint] [cargo test args..] | lint | layers | \
-                 schemas | check-android | manifest-check | \
+                 schemas | export-venv | check-android | manifest-check | \
                  apk [--release] [--keystore FILE] [--features LIST]>"
             );
             return ExitCode::from(2);
@@ -190,11 +195,22 @@ fn test(extra: &[String]) -> Result<()> {
         }
         cmd.env("XDG_RUNTIME_DIR", xdg);
     }
+    if let Some(python) = pyenv::export_python(&root)? {
+        eprintln!("xtask: {}={}", pyenv::PYTHON_ENV, python.display());
+        cmd.env(pyenv::PYTHON_ENV, python);
+    }
     build_xr_runtime(&root)?;
     let status = cmd.status().context("running cargo test")?;
     if !status.success() {
         bail!("cargo test failed ({status})");
     }
+    Ok(())
+}
+
+/// `cargo xtask export-venv`: the export-check venv alone; prints its Python on stdout.
+fn export_venv() -> Result<()> {
+    let python = pyenv::ensure_export_venv(&workspace_root())?;
+    println!("{}", python.display());
     Ok(())
 }
 
@@ -301,6 +317,8 @@ const APK_CRATES: &[&str] = &[
     "orcestra-gateway-client",
     "orcestra-panels",
     "orcestra-xr",
+    "orcestra-export",
+    "orcestra-plot",
 ];
 
 const ANDROID_TARGET: &str = "aarch64-linux-android";
