@@ -35,6 +35,9 @@ enum Command {
     Teach(commands::teach::Args),
     /// Check or show a saved episode.
     Episode(commands::episode::Args),
+    /// Export a saved episode, validated where its robot stands, for a real controller:
+    /// URScript, KUKA KRL, ROS 2, Unitree arm_sdk, CSV.
+    Export(commands::export::Args),
     /// Replay a saved episode on the physics twin (headless), optionally repositioned.
     Replay(commands::replay::Args),
     /// Validate a VLM response against a scene: every condition of eq. (4) with reasons.
@@ -112,6 +115,7 @@ fn main() -> ExitCode {
         Command::Ik(args) => commands::ik::run(&args),
         Command::Teach(args) => commands::teach::run(&args),
         Command::Episode(args) => commands::episode::run(&args),
+        Command::Export(args) => commands::export::run(&args),
         Command::Replay(args) => commands::replay::run(&args),
         Command::Validate(args) => commands::plan::run_validate(&args),
         Command::Plan(args) => commands::plan::run_plan(&args),

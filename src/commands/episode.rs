@@ -73,8 +73,12 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             let episode: Episode = orcestra_plan::io::load(file).input()?;
             show(&episode);
             let scene = load_scene(scene.as_ref())?;
-            match replay_validation(scene, &episode) {
-                Ok(Validation::Valid(v)) => show_replay(v.preview()),
+            match replay_validation(scene.clone(), &episode) {
+                Ok(Validation::Valid(v)) => {
+                    show_replay(v.preview());
+                    let bytes = std::fs::read(file).input()?;
+                    show_exports(scene, &episode, &bytes)?;
+                }
                 Ok(Validation::Invalid(r)) => {
                     let reasons: Vec<String> =
                         r.report().reasons().map(ToString::to_string).collect();
@@ -182,4 +186,36 @@ fn show(e: &Episode) {
             }
         }
     }
+}
+
+/// What each export that fits the robot would contain: files, points, duration and the
+/// fastest joint against its limit.
+fn show_exports(scene: Scene, episode: &Episode, bytes: &[u8]) -> Result<(), Failure> {
+    let Ok(job) = super::export::confirmed_job(scene, episode, bytes, None)? else {
+        return Ok(());
+    };
+    let stem = super::export::default_stem(&episode.name);
+    for format in orcestra_export::formats_for(&job.program) {
+        let options = orcestra_export::ExportOptions::new(format);
+        match orcestra_export::export(&job, &options, &stem) {
+            Ok(export) => {
+                let s = &export.summary;
+                let peak =
+                    s.peak_joint
+                        .as_ref()
+                        .map_or_else(String::new, |(joint, speed, limit)| {
+                            format!(", peak {joint} {speed:.3} of {limit:.3} rad/s")
+                        });
+                println!(
+                    "export     {:<8} {} ({} points, {:.2} s{peak})",
+                    format.name(),
+                    s.files.join(" + "),
+                    s.points,
+                    s.duration_s
+                );
+            }
+            Err(e) => println!("export     {:<8} REFUSED: {e}", format.name()),
+        }
+    }
+    Ok(())
 }

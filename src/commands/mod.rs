@@ -3,6 +3,7 @@
 pub mod demo;
 pub mod desktop;
 pub mod episode;
+pub mod export;
 pub mod fk;
 pub mod gateway;
 pub mod ik;

@@ -13,6 +13,10 @@ pub enum Preview {
         robot_id: String,
         /// The joint trajectory the drives will track (starts at the robot's current joints).
         joint_trajectory: JointTrajectory,
+        /// Index of the point where the motion proper starts: where the move to an
+        /// episode's `q0` ends (0 when the plan starts where the robot stands). An export
+        /// to a real controller starts here, after its own move to these joints.
+        path_start: usize,
         /// World TCP position of every trajectory point, m.
         world_tcp_path: Vec<[f64; 3]>,
         /// The plan's waypoints, world, m.

@@ -194,6 +194,10 @@ pub fn check(
         .iter()
         .map(|q| xyzw(&(robot.world_from_base.rotation * q)))
         .collect();
+    let path_start = motion
+        .to_start
+        .as_ref()
+        .map_or(0, |t| t.points.len().saturating_sub(1));
     let (joint_trajectory, peak_joint_speed) = motion.into_trajectory();
     let world_tcp_path = joint_trajectory
         .points
@@ -210,6 +214,7 @@ pub fn check(
         duration_s: joint_trajectory.duration(),
         peak_joint_speed_rad_s: peak_joint_speed,
         joint_trajectory,
+        path_start,
         world_tcp_path,
         world_targets: world_targets.iter().map(|t| t.position).collect(),
         path,

@@ -468,6 +468,7 @@ fn preview(
         duration_s: joint_trajectory.duration(),
         peak_joint_speed_rad_s: peak,
         joint_trajectory,
+        path_start: 0,
         world_tcp_path,
         world_targets: expansion.steps.iter().map(|s| s.position).collect(),
         path: ArmPath::JointSpace,

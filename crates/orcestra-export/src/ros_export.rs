@@ -1,0 +1,237 @@
+//! ROS 2 exports: an arm's `JointTrajectory` for `joint_trajectory_controller` (the move to
+//! `q0` as its own goal; a rosbag2 beside the YAML when it is too large for `ros2 topic
+//! pub`), the Scout's Nav2 `NavigateThroughPoses` goal in `base_link`, the G1's `arm_sdk`
+//! stream.
+
+use orcestra_plan::{JointTrajectory, JointTrajectoryPoint, RobotModel};
+
+use crate::number::fixed;
+use crate::{
+    ArmProgram, BaseProgram, Export, ExportError, ExportFile, ExportFormat, ExportJob,
+    ExportOptions, ExportSummary, HumanoidProgram, KukaNames, header, peak_joint, ros,
+};
+
+/// `ros2 topic pub` takes one argument of at most 128 KiB: above this the YAML also goes
+/// into a bag.
+pub const YAML_ARGUMENT_LIMIT_BYTES: usize = 120_000;
+/// The move to `q0` runs at this fraction of ρ·v_max.
+const Q0_SPEED_FRACTION: f64 = 0.25;
+/// The G1 `arm_sdk` stream period, s (50 Hz).
+const ARM_SDK_PERIOD_S: f64 = 0.02;
+/// The `arm_sdk` weight ramps over this long at each end, s.
+const ARM_SDK_RAMP_S: f64 = 1.0;
+
+/// The controller topic and joint names of an arm.
+fn controller(arm: &ArmProgram, options: &ExportOptions) -> (&'static str, Vec<String>) {
+    match (&arm.model, options.kuka_names) {
+        (RobotModel::Kr600Fortec, KukaNames::Experimental) => (
+            "/joint_trajectory_controller/joint_trajectory",
+            (1..=6).map(|i| format!("joint_a{i}")).collect(),
+        ),
+        (RobotModel::Kr600Fortec, KukaNames::Kroshu) => (
+            "/joint_trajectory_controller/joint_trajectory",
+            arm.joint_names.clone(),
+        ),
+        _ => (
+            "/scaled_joint_trajectory_controller/joint_trajectory",
+            arm.joint_names.clone(),
+        ),
+    }
+}
+
+pub(crate) fn arm(
+    job: &ExportJob,
+    arm: &ArmProgram,
+    options: &ExportOptions,
+    stem: &str,
+) -> Result<Export, ExportError> {
+    let rate = job.provenance.playback_rate;
+    let (topic, names) = controller(arm, options);
+    let approach_s = approach_time(arm, options, rate)?;
+    let summary = format!(
+        "{} points, {} s from q0; send {stem}.approach.yaml first ({} s to q0)",
+        arm.trajectory.points.len(),
+        fixed(arm.trajectory.duration(), 3),
+        fixed(approach_s, 1)
+    );
+    let mut comments = header::provenance_lines(job, options, &summary);
+    comments.push(format!(
+        "send: ros2 topic pub --once -w 1 {topic} {} \"$(cat {stem}.yaml)\"",
+        ros::JOINT_TRAJECTORY_TYPE
+    ));
+    let marks: Vec<(usize, String)> = arm
+        .waypoint_samples
+        .iter()
+        .enumerate()
+        .map(|(n, &k)| (k, format!("waypoint {}", n + 1)))
+        .collect();
+    let yaml = ros::joint_trajectory_yaml(&comments, &names, &arm.trajectory.points, &marks)?;
+    let q0 = arm.q0().to_vec();
+    let zero = vec![0.0; q0.len()];
+    let approach_point = JointTrajectoryPoint {
+        time_from_start: approach_s,
+        positions: q0,
+        velocities: zero.clone(),
+        accelerations: zero,
+    };
+    let mut approach_comments = header::provenance_lines(
+        job,
+        options,
+        "the move to q0: send and wait before the path",
+    );
+    approach_comments.push(format!(
+        "send: ros2 topic pub --once -w 1 {topic} {} \"$(cat {stem}.approach.yaml)\"",
+        ros::JOINT_TRAJECTORY_TYPE
+    ));
+    let approach = ros::joint_trajectory_yaml(&approach_comments, &names, &[approach_point], &[])?;
+    let mut files = vec![
+        ExportFile::Text {
+            name: format!("{stem}.yaml"),
+            text: yaml.clone(),
+        },
+        ExportFile::Text {
+            name: format!("{stem}.approach.yaml"),
+            text: approach,
+        },
+    ];
+    if yaml.len() > YAML_ARGUMENT_LIMIT_BYTES {
+        files.push(ExportFile::Bag {
+            name: format!("{stem}_bag"),
+            topic: topic.to_owned(),
+            type_name: ros::JOINT_TRAJECTORY_TYPE.to_owned(),
+            definition: ros::JOINT_TRAJECTORY_MSG.to_owned(),
+            messages: vec![(
+                0,
+                ros::joint_trajectory_cdr(&names, &arm.trajectory.points)?,
+            )],
+        });
+    }
+    Ok(Export {
+        summary: ExportSummary {
+            format: ExportFormat::Ros2,
+            files: files.iter().map(|f| f.name().to_owned()).collect(),
+            points: arm.trajectory.points.len(),
+            duration_s: arm.trajectory.duration(),
+            peak_joint: peak_joint(&arm.trajectory, &arm.limits, rate),
+        },
+        files,
+    })
+}
+
+/// How long the approach to `q0` takes: timed from `--from-joints` when given, else for the
+/// worst start (every joint across its range, at most a turn), at a quarter of ρ·v_max.
+fn approach_time(arm: &ArmProgram, options: &ExportOptions, rate: f64) -> Result<f64, ExportError> {
+    let q0 = arm.q0();
+    let travel: Vec<f64> = match &options.from_joints {
+        Some(from) if from.len() != q0.len() => {
+            return Err(ExportError::InvalidOption(format!(
+                "--from-joints has {} values, the arm {} joints",
+                from.len(),
+                q0.len()
+            )));
+        }
+        Some(from) => from.iter().zip(q0).map(|(a, b)| (a - b).abs()).collect(),
+        None => arm
+            .limits
+            .iter()
+            .map(|l| (l.upper - l.lower).min(std::f64::consts::TAU))
+            .collect(),
+    };
+    let time = travel
+        .iter()
+        .zip(&arm.limits)
+        .map(|(d, l)| 2.0 * d / (Q0_SPEED_FRACTION * rate * l.velocity))
+        .fold(1.0, f64::max);
+    Ok(time.ceil())
+}
+
+pub(crate) fn base(
+    job: &ExportJob,
+    base: &BaseProgram,
+    options: &ExportOptions,
+    stem: &str,
+) -> Result<Export, ExportError> {
+    let rate = job.provenance.playback_rate;
+    let mut previous = [0.0, 0.0];
+    let poses: Vec<[f64; 3]> = base
+        .base_from_route
+        .iter()
+        .map(|p| {
+            // Facing the way it arrives, so a skid-steer base does not turn on the spot.
+            let yaw = (p[1] - previous[1]).atan2(p[0] - previous[0]);
+            previous = *p;
+            [p[0], p[1], yaw]
+        })
+        .collect();
+    let summary = format!(
+        "{} route poses in base_link (robot-relative: bt_navigator anchors them where the robot stands when it accepts the goal), speed limit {} %",
+        poses.len(),
+        fixed(100.0 * rate, 1)
+    );
+    let mut comments = header::provenance_lines(job, options, &summary);
+    comments.push(format!(
+        "send: ros2 action send_goal /navigate_through_poses nav2_msgs/action/NavigateThroughPoses \"$(cat {stem}.yaml)\""
+    ));
+    let goal = ros::navigate_through_poses_yaml(&comments, &poses, options.ros_distro)?;
+    let speed_comments =
+        header::provenance_lines(job, options, "publish on /speed_limit before the goal");
+    let speed = ros::speed_limit_yaml(&speed_comments, 100.0 * rate)?;
+    let path_comments =
+        header::provenance_lines(job, options, "the predicted tracked path, for RViz");
+    let path = ros::path_yaml(&path_comments, &base.base_from_predicted)?;
+    let files = vec![
+        ExportFile::Text {
+            name: format!("{stem}.yaml"),
+            text: goal,
+        },
+        ExportFile::Text {
+            name: format!("{stem}.speed_limit.yaml"),
+            text: speed,
+        },
+        ExportFile::Text {
+            name: format!("{stem}.path.yaml"),
+            text: path,
+        },
+    ];
+    Ok(Export {
+        summary: ExportSummary {
+            format: ExportFormat::Ros2,
+            files: files.iter().map(|f| f.name().to_owned()).collect(),
+            points: poses.len(),
+            duration_s: base.duration_s,
+            peak_joint: None,
+        },
+        files,
+    })
+}
+
+pub(crate) fn humanoid(
+    job: &ExportJob,
+    h: &HumanoidProgram,
+    _options: &ExportOptions,
+    stem: &str,
+) -> Result<Export, ExportError> {
+    let rate = job.provenance.playback_rate;
+    let stream = ros::arm_sdk_stream(&h.trajectory, ARM_SDK_PERIOD_S, ARM_SDK_RAMP_S)?;
+    let messages: Vec<(u64, Vec<u8>)> = stream
+        .iter()
+        .map(|(t, cmd)| (*t, ros::low_cmd_cdr(cmd)))
+        .collect();
+    let trajectory: &JointTrajectory = &h.trajectory;
+    Ok(Export {
+        summary: ExportSummary {
+            format: ExportFormat::Unitree,
+            files: vec![stem.to_owned()],
+            points: messages.len(),
+            duration_s: trajectory.duration(),
+            peak_joint: peak_joint(trajectory, &h.limits, rate),
+        },
+        files: vec![ExportFile::Bag {
+            name: stem.to_owned(),
+            topic: "/arm_sdk".to_owned(),
+            type_name: ros::LOW_CMD_TYPE.to_owned(),
+            definition: ros::LOW_CMD_MSG.to_owned(),
+            messages,
+        }],
+    })
+}

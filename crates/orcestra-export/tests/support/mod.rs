@@ -1,0 +1,62 @@
+//! Shared test helpers: the example episodes validated and confirmed in the default scene.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use orcestra_export::ExportJob;
+use orcestra_pipeline::{Pipeline, PipelineOptions, Validation};
+use orcestra_plan::{Episode, Scene};
+
+/// The repository's example episodes folder.
+pub fn episodes_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../episodes")
+}
+
+/// An example episode and its bytes.
+pub fn example(name: &str) -> (Episode, Vec<u8>) {
+    let path = episodes_dir().join(format!("{name}.json"));
+    let bytes = std::fs::read(&path).expect("example episode");
+    let episode: Episode =
+        orcestra_plan::io::from_json_str(std::str::from_utf8(&bytes).unwrap(), name).unwrap();
+    (episode, bytes)
+}
+
+/// The export job of `episode` validated and confirmed where its robot stands in `scene`.
+pub fn job_in(scene: Scene, episode: &Episode, bytes: &[u8]) -> ExportJob {
+    let world_from_base = scene.robot(&episode.robot_id).unwrap().world_from_base;
+    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).unwrap();
+    let proposal = pipeline.propose_episode(episode, None).unwrap();
+    let validated = match pipeline.validate(proposal) {
+        Validation::Valid(v) => v,
+        Validation::Invalid(r) => panic!("{} rejected: {:?}", episode.name, r.report()),
+    };
+    let confirmed = pipeline.confirm(validated);
+    ExportJob::from_confirmed(&confirmed, episode, bytes, &world_from_base).unwrap()
+}
+
+/// The export job of an example episode in the default scene.
+pub fn example_job(name: &str) -> (Episode, ExportJob) {
+    let (episode, bytes) = example(name);
+    let job = job_in(orcestra_plan::default_scene(), &episode, &bytes);
+    (episode, job)
+}
+
+/// The text of the export file called `name`.
+pub fn text<'a>(export: &'a orcestra_export::Export, name: &str) -> &'a str {
+    export
+        .files
+        .iter()
+        .find_map(|f| match f {
+            orcestra_export::ExportFile::Text { name: n, text } if n == name => Some(text.as_str()),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no file {name}"))
+}
+
+/// Numbers in `a, b, c` form.
+pub fn numbers(list: &str) -> Vec<f64> {
+    list.split(',')
+        .map(|v| v.trim().parse::<f64>().unwrap())
+        .collect()
+}
