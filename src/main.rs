@@ -38,6 +38,9 @@ enum Command {
     /// Export a saved episode, validated where its robot stands, for a real controller:
     /// URScript, KUKA KRL, ROS 2, Unitree arm_sdk, CSV.
     Export(commands::export::Args),
+    /// Plot what an export of a saved episode will run: joints against their limits, the
+    /// TCP path (the route for a base), as PNG or SVG.
+    Plot(commands::plot::Args),
     /// Replay a saved episode on the physics twin (headless), optionally repositioned.
     Replay(commands::replay::Args),
     /// Validate a VLM response against a scene: every condition of eq. (4) with reasons.
@@ -116,6 +119,7 @@ fn main() -> ExitCode {
         Command::Teach(args) => commands::teach::run(&args),
         Command::Episode(args) => commands::episode::run(&args),
         Command::Export(args) => commands::export::run(&args),
+        Command::Plot(args) => commands::plot::run(&args),
         Command::Replay(args) => commands::replay::run(&args),
         Command::Validate(args) => commands::plan::run_validate(&args),
         Command::Plan(args) => commands::plan::run_plan(&args),

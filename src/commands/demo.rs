@@ -12,6 +12,8 @@
 //!    down on the twin — and prints where each object ended against where the plan put it.
 //! 5. Writes a preview picture of every plan next to the episodes (`NAME.png`,
 //!    `language_N.png`), rendered offscreen; skipped with a note where no GPU adapter exists.
+//! 6. Plots what each saved episode's controller export will run next to it
+//!    (`NAME.plot.png`: joints against their limits, the TCP path or the route).
 
 use std::path::PathBuf;
 
@@ -142,6 +144,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
         let picture = args.out.join(format!("relocation_{}.png", i + 1));
         twin_runs.push(language_run(&pick_place, command, &picture, &mut pictures)?);
     }
+    let plots = export_plots(&scene, &rows, &args.out)?;
     let all_completed = twin_runs.iter().all(|r| r.completed);
     if args.json {
         print_json(&serde_json::json!({
@@ -149,6 +152,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             "twin_runs": twin_runs,
             "preview_pictures": pictures.written,
             "preview_pictures_skipped": pictures.skipped,
+            "export_plots": plots,
         }));
     } else {
         print_table(&rows);
@@ -170,12 +174,50 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
                 pictures.written.len()
             ),
         }
+        println!(
+            "export plots (what `orcestra export` will run): {}",
+            plots
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     Ok(if all_completed {
         Outcome::Ok
     } else {
         Outcome::Rejected
     })
+}
+
+/// A plot of what each saved episode's export will run, validated where its robot stands
+/// in the scene, next to the episode (`NAME.plot.png`).
+fn export_plots(
+    scene: &Scene,
+    rows: &[DemoRow],
+    out: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>, Failure> {
+    let mut files: Vec<std::path::PathBuf> = rows
+        .iter()
+        .map(|r| std::path::PathBuf::from(&r.episode))
+        .collect();
+    files.push(out.join("scout_patrol.json"));
+    let mut written = Vec::new();
+    for file in files {
+        let plot = file.with_extension("plot.png");
+        if super::plot::plot_episode_file(scene, &file, None, &plot)? {
+            written.push(plot);
+        } else {
+            return Err(Failure {
+                code: 1,
+                error: anyhow::anyhow!(
+                    "{}: the saved episode no longer validates where its robot stands",
+                    file.display()
+                ),
+            });
+        }
+    }
+    Ok(written)
 }
 
 /// The language runs of the demo: the seed's Fig. 3 (a) and (b), and a humanoid reach.

@@ -8,6 +8,7 @@ pub mod fk;
 pub mod gateway;
 pub mod ik;
 pub mod plan;
+pub mod plot;
 pub mod render;
 pub mod replay;
 pub mod schema;

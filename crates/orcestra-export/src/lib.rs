@@ -17,6 +17,7 @@ mod job;
 mod krl;
 pub mod number;
 mod options;
+mod plot;
 pub mod poses;
 pub mod resample;
 pub mod ros;
@@ -29,6 +30,8 @@ pub use error::ExportError;
 pub use job::{ArmProgram, BaseProgram, ExportJob, HumanoidProgram, Program, Provenance};
 pub use krl::{KRL_NAME_MAX, check_krl_name};
 pub use options::{ExportFormat, ExportOptions, KukaNames, Style, UrSeries};
+pub use orcestra_plot::{Plot, PlotError, PlotFormat};
+pub use plot::{plot_input, plot_job};
 pub use write::write_export;
 
 /// One file (or rosbag2 folder) of an export, by name relative to the output folder.
