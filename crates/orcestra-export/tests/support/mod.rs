@@ -60,3 +60,28 @@ pub fn numbers(list: &str) -> Vec<f64> {
         .map(|v| v.trim().parse::<f64>().unwrap())
         .collect()
 }
+
+/// A G1 reach episode taught through the language path ("raise the g1's left hand to the
+/// bottle") in the default scene, and its file bytes.
+pub fn g1_episode() -> (Episode, Vec<u8>) {
+    let scene = orcestra_plan::default_scene();
+    let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).unwrap();
+    let (_, proposal) = pipeline
+        .propose_command("raise the g1's left hand to the bottle")
+        .unwrap();
+    let validated = match pipeline.validate(proposal) {
+        Validation::Valid(v) => v,
+        Validation::Invalid(r) => panic!("{:?}", r.report()),
+    };
+    let robot = scene.robot("g1").unwrap();
+    let q0 = orcestra_robot_model::ModelRegistry::shared()
+        .get(&robot.model, None)
+        .unwrap()
+        .joints_of(robot);
+    let episode =
+        orcestra_pipeline::episode_from_plan("g1_left_hand_reach", validated.plan(), robot, q0);
+    let bytes = orcestra_plan::io::to_json_string(&episode)
+        .unwrap()
+        .into_bytes();
+    (episode, bytes)
+}
