@@ -4,7 +4,7 @@
 //! ρ, CRLF. orcestra's URDF axes are the controller's A1..A6 with no sign flip (verified in
 //! the export notes), so `A_i = q_i · 180/π`.
 
-use crate::number::{ascii, fixed};
+use crate::number::fixed;
 use crate::{
     ArmProgram, Export, ExportError, ExportFile, ExportFormat, ExportJob, ExportOptions,
     ExportSummary, Style, header, peak_joint, poses,
@@ -149,7 +149,7 @@ pub(crate) fn export(
     );
     let provenance = header::provenance_lines(job, options, &summary);
     let src = source(arm, stem, &provenance, &kept, vel, acc, options);
-    let dat = data(arm, stem, &job.provenance.episode, &kept);
+    let dat = data(arm, stem, &provenance, &kept);
     Ok(Export {
         summary: ExportSummary {
             format: ExportFormat::Krl,
@@ -273,7 +273,7 @@ fn waypoint_note(arm: &ArmProgram, k: usize) -> Option<String> {
     ))
 }
 
-fn data(arm: &ArmProgram, name: &str, episode: &str, kept: &[usize]) -> Vec<String> {
+fn data(arm: &ArmProgram, name: &str, provenance: &[String], kept: &[usize]) -> Vec<String> {
     let mut l: Vec<String> = [
         "&ACCESS RVP",
         "&REL 1",
@@ -283,10 +283,8 @@ fn data(arm: &ArmProgram, name: &str, episode: &str, kept: &[usize]) -> Vec<Stri
     .map(String::from)
     .to_vec();
     l.push(format!("DEFDAT {name}"));
-    l.push(format!(
-        "; orcestra episode {}: axis targets in degrees",
-        ascii(episode)
-    ));
+    l.extend(provenance.iter().map(|p| format!(";  {p}")));
+    l.push("; axis targets A1..A6 in degrees (URDF joint_1..joint_6, same sign and zero)".into());
     l.push(e6axis("XQ0", arm.q0()));
     for (n, &k) in kept.iter().enumerate() {
         l.push(e6axis(

@@ -65,7 +65,14 @@ pub(crate) fn arm(
         .enumerate()
         .map(|(n, &k)| (k, format!("waypoint {}", n + 1)))
         .collect();
-    let yaml = ros::joint_trajectory_yaml(&comments, &names, &arm.trajectory.points, &marks)?;
+    // At rest at the end: joint_trajectory_controller holds the last point, so its
+    // accelerations are those of a robot standing still (the pre-solve's last sample
+    // carries the one-sided braking value of its final interval).
+    let mut points = arm.trajectory.points.clone();
+    if let Some(last) = points.last_mut() {
+        last.accelerations.iter_mut().for_each(|a| *a = 0.0);
+    }
+    let yaml = ros::joint_trajectory_yaml(&comments, &names, &points, &marks)?;
     let q0 = arm.q0().to_vec();
     let zero = vec![0.0; q0.len()];
     let approach_point = JointTrajectoryPoint {
@@ -100,10 +107,7 @@ pub(crate) fn arm(
             topic: topic.to_owned(),
             type_name: ros::JOINT_TRAJECTORY_TYPE.to_owned(),
             definition: ros::JOINT_TRAJECTORY_MSG.to_owned(),
-            messages: vec![(
-                0,
-                ros::joint_trajectory_cdr(&names, &arm.trajectory.points)?,
-            )],
+            messages: vec![(0, ros::joint_trajectory_cdr(&names, &points)?)],
         });
     }
     Ok(Export {
