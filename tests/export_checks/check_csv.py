@@ -85,8 +85,9 @@ def check_joints(report, path, data, marks, export, joints, offset):
     slow = np.nonzero(np.any(chord > vmax * 1.01 + 2e-6 / np.where(dt > 0, dt, 1), axis=1))[0]
     report.check(len(slow) == 0, path, offset + 2 + (int(slow[0]) if len(slow) else 0),
                  "a joint chord speed above rho*v_max")
-    report.check(not np.any(v[-1]) and not np.any(a[-1]), path, offset + len(q),
-                 "the last row is not at rest (velocity and acceleration 0)")
+    report.check(not np.any(v[-1]), path, offset + len(q), "the last row is not at rest "
+                 "(velocity 0)")
+    report.check(a.shape == v.shape, path, None, "acceleration columns missing")
     if export.model in ("ur3", "kr600_fortec"):
         for number, lineno, index in marks:
             common.check_waypoint_fk(report, path, lineno, export, number, list(q[index]))

@@ -22,6 +22,8 @@ TOPIC = {"ur3": "/scaled_joint_trajectory_controller/joint_trajectory",
          "kr600_fortec": "/joint_trajectory_controller/joint_trajectory"}
 JT = "trajectory_msgs/msg/JointTrajectory"
 BAG_THRESHOLD = 120000
+# libyaml's loader when PyYAML has it (same YAML 1.1 rules as SafeLoader, much faster).
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 DECIMALS = re.compile(r"(?<![\w.])-?\d+\.(\d{10,})")
 
 
@@ -51,7 +53,7 @@ def load_yaml(report, path, export):
         m = DECIMALS.search(line.split("#", 1)[0])
         report.check(m is None, path, lineno, "a float with more than 9 decimals")
     try:
-        return yaml.safe_load(text), lines
+        return yaml.load(text, Loader=SAFE_LOADER), lines
     except yaml.YAMLError as e:
         report.check(False, path, None, f"YAML does not load: {e}")
         return None, None
@@ -178,7 +180,7 @@ def bag_metadata(report, bag):
     if not common.exists(report, path):
         return None
     with open(path) as f:
-        info = (yaml.safe_load(f) or {}).get("rosbag2_bagfile_information", {})
+        info = (yaml.load(f, Loader=SAFE_LOADER) or {}).get("rosbag2_bagfile_information", {})
     report.check(info.get("version") == 9, path, None, f"metadata version {info.get('version')} != 9")
     report.check(info.get("storage_identifier") == "mcap", path, None,
                  f"storage {info.get('storage_identifier')} != mcap")
@@ -204,8 +206,9 @@ def check_trajectory_bag(report, bag, export, store, yaml_msg):
                  and connections[0].msgtype == JT, bag, None,
                  f"the bag must hold one connection {TOPIC[export.model]} of {JT}")
     if report.check(len(messages) == 1, bag, None, f"{len(messages)} messages, not one"):
-        report.check(yaml_msg is not None and rosmsg_check.equal(messages[0][2], yaml_msg), bag,
-                     None, "the bag's JointTrajectory differs from the YAML's")
+        # The YAML has 9 decimals, the bag may hold the full doubles: 5e-10 apart at most.
+        report.check(yaml_msg is not None and rosmsg_check.equal(messages[0][2], yaml_msg, 1e-9),
+                     bag, None, "the bag's JointTrajectory differs from the YAML's (> 1e-9)")
 
 
 def check_scout(report, export, store):

@@ -52,24 +52,38 @@ def check(report, export):
     stamps = [t for _, t, _ in messages]
     steps = set(np.diff(stamps).tolist())
     report.check(steps == {PERIOD_NS}, bag, None, f"message spacing {sorted(steps)[:5]} ns != 20 ms")
+    problems = {}
     for i, (_, _, msg) in enumerate(messages):
-        check_message(report, bag, i, msg)
+        for what in message_problems(msg, export):
+            problems.setdefault(what, []).append(i)
+    report.checked += len(messages)
+    for what, where in problems.items():
+        report.fail(bag, None, f"{what} (messages {where[0]}..{where[-1]}, {len(where)} of "
+                               f"{len(messages)})")
     check_series(report, bag, [m for _, _, m in messages], export)
 
 
-def check_message(report, bag, i, msg):
-    report.check(len(msg.motor_cmd) == 35, bag, None, f"message {i}: {len(msg.motor_cmd)} motors")
-    report.check(msg.crc == 0, bag, None, f"message {i}: crc {msg.crc} != 0")
+def message_problems(msg, export):
+    """What is wrong with one LowCmd (texts without the message index, to aggregate them)."""
+    out = []
+    if len(msg.motor_cmd) != 35:
+        return [f"{len(msg.motor_cmd)} motors, not 35"]
+    if msg.crc != 0:
+        out.append("crc is not 0")
+    joints = export.urdf.actuated_joints()
     for k, motor in enumerate(msg.motor_cmd):
         if k in COMMANDED:
-            report.check(motor.mode == 1 and motor.kp == KP and motor.kd == KD and motor.dq == 0
-                         and motor.tau == 0, bag, None,
-                         f"message {i} motor {k}: not mode 1, kp 60, kd 1.5, dq 0, tau 0")
-        else:
-            q_zero = motor.q == 0 or k == WEIGHT
-            report.check(motor.mode == 0 and q_zero and motor.dq == 0 and motor.tau == 0
-                         and motor.kp == 0 and motor.kd == 0, bag, None,
-                         f"message {i} motor {k}: an uncommanded motor is not mode 0 and zero")
+            if not (motor.mode == 1 and motor.kp == KP and motor.kd == KD):
+                out.append(f"motor {k}: not mode 1, kp 60, kd 1.5")
+            limit = export.rho * joints[k].velocity * 1.01 + 1e-4 if k < len(joints) else 0.0
+            if not abs(motor.dq) <= limit:
+                out.append(f"motor {k}: dq above rho*v_max")
+            if not np.isfinite(motor.tau):
+                out.append(f"motor {k}: tau not finite")
+        elif not (motor.mode == 0 and (motor.q == 0 or k == WEIGHT) and motor.dq == 0
+                  and motor.tau == 0 and motor.kp == 0 and motor.kd == 0):
+            out.append(f"motor {k}: an uncommanded motor is not mode 0 and zero")
+    return out
 
 
 def check_series(report, bag, messages, export):

@@ -266,8 +266,10 @@ def check_waypoints(report, path, motions, export, chain):
     for i, (m, r) in enumerate(zip(moves, radii)):
         if not report.check(r is not None and r >= 0, path, m.line, "movej without r >= 0"):
             continue
-        if i == 0 or i == len(moves) - 1:
-            report.check(r == 0, path, m.line, "blend on the first or last move (r must be 0)")
+        if i in (0, 1, len(moves) - 1):
+            # The move to q0 and the first and last taught waypoints stop exactly.
+            report.check(r == 0, path, m.line, "blend on the move to q0 or the first or last "
+                         "taught waypoint (r must be 0)")
             continue
         before = float(np.linalg.norm(points[i] - points[i - 1]))
         after = float(np.linalg.norm(points[i + 1] - points[i]))

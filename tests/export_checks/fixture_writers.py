@@ -50,7 +50,7 @@ def write_urscript(stem, episode, chain, knots, samples, marks, style):
         lines.append("  stopj(2.0)")
     else:
         for n, q in enumerate(knots[1:], 1):
-            r = 0 if n == len(knots) - 1 else 0.01
+            r = 0 if n in (1, len(knots) - 1) else 0.01
             lines.append(waypoint_comment(n, chain, q))
             lines.append(f"  movej({joint_list(q)}, a={num(2 * rho * 3.14159, 4)}, "
                          f"v={num(rho * 3.14159, 4)}, r={num(r, 4)})")

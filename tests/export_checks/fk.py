@@ -189,6 +189,8 @@ def vendor_root(manifest_value=None):
 
 def load_model(model, vendor):
     """The vendor URDF of an episode model key."""
+    if not vendor:
+        raise UrdfError("no vendor robot folder (manifest vendor_robots or ORCESTRA_VENDOR_ROBOTS)")
     rel = VENDOR_URDF.get(model)
     if rel is None:
         raise UrdfError(f"unknown model {model!r}")

@@ -23,7 +23,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fk  # noqa: E402
 import fixture_writers as w  # noqa: E402
 
-VENDOR = os.environ.get("ORCESTRA_VENDOR_ROBOTS", "/work/shared/robots")
+REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "../.."))
+VENDOR = os.environ.get("ORCESTRA_VENDOR_ROBOTS") or os.path.normpath(
+    os.path.join(REPO, "../shared/robots"))
 
 
 def ik(chain, target_pos, target_rot, seed):
@@ -164,7 +166,7 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     out = os.path.abspath(argv[0])
-    episodes = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "../../episodes")
+    episodes = argv[1] if len(argv) > 1 else os.path.join(REPO, "episodes")
     os.makedirs(out, exist_ok=True)
     exports = []
     for file in ("ur3_pick_and_place.json", "kr600_crate_inspection.json", "scout_patrol.json"):

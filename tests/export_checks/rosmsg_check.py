@@ -131,15 +131,24 @@ def build(store, typename, value, path=""):
     return store.types[typename](**kwargs)
 
 
-def equal(a, b):
-    """Deep equality of two rosbags messages (numpy arrays element-wise)."""
+def equal(a, b, tol=0.0):
+    """Deep equality of two rosbags messages (numpy arrays element-wise); floats may differ
+    by `tol` (a YAML written with 9 decimals against full-precision CDR: 5e-10)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return np.array_equal(np.asarray(a), np.asarray(b))
+        a, b = np.asarray(a), np.asarray(b)
+        if a.shape != b.shape:
+            return False
+        if tol and a.dtype.kind == "f":
+            return bool(np.all(np.abs(a - b) <= tol))
+        return np.array_equal(a, b)
     if isinstance(a, list):
-        return isinstance(b, list) and len(a) == len(b) and all(equal(x, y) for x, y in zip(a, b))
+        return isinstance(b, list) and len(a) == len(b) and all(
+            equal(x, y, tol) for x, y in zip(a, b))
     if hasattr(a, "__dataclass_fields__"):
         return type(a) is type(b) and all(
-            equal(getattr(a, f), getattr(b, f)) for f in a.__dataclass_fields__)
+            equal(getattr(a, f), getattr(b, f), tol) for f in a.__dataclass_fields__)
+    if tol and isinstance(a, float) and isinstance(b, float):
+        return abs(a - b) <= tol
     return a == b
 
 

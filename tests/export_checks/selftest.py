@@ -5,11 +5,14 @@ must report a failure that the clean run did not.
 A corruption whose pattern does not occur in a file is skipped (noted in the report).
 """
 
+import os
 import re
 
-import common
-
 import check_exports
+import common
+import grammar_samples
+import krl_grammar
+import urscript_grammar
 
 
 def _sub(pattern, repl, count=1, flags=0):
@@ -140,29 +143,87 @@ def failure_keys(report):
     return {(f["file"], f["line"], f["what"]) for f in report.failures}
 
 
+_UR = grammar_samples.URSCRIPT
+_SRC = grammar_samples.krl(grammar_samples.KRL_SRC)
+_DAT = grammar_samples.krl(grammar_samples.KRL_DAT)
+# (grammar, known-good text, what, typo)
+GRAMMAR_TYPOS = [
+    ("urscript", _UR, "unclosed call", lambda t: t.replace("r=0)\n", "r=0\n", 1)),
+    ("urscript", _UR, "no end", lambda t: t.replace("\nend\n", "\n")),
+    ("urscript", _UR, "missing comma", lambda t: t.replace("a=orc_a, v", "a=orc_a v", 1)),
+    ("src", _SRC, "C_PTPX", lambda t: t.replace(" C_PTP", " C_PTPX", 1)),
+    ("src", _SRC, "no END", lambda t: t.replace("\r\nEND\r\n", "\r\n")),
+    ("src", _SRC, "unclosed call", lambda t: t.replace("(#INITMOV,0 )", "(#INITMOV,0 ")),
+    ("dat", _DAT, "missing comma", lambda t: t.replace(",A2 ", " A2 ", 1)),
+    ("dat", _DAT, "no ENDDAT", lambda t: t.replace("ENDDAT", "")),
+]
+
+
+def _parses(kind, text):
+    try:
+        if kind == "urscript":
+            urscript_grammar.parse(text)
+        else:
+            krl_grammar.parse(text, kind)
+        return True
+    except (urscript_grammar.ParseFailure, krl_grammar.ParseFailure):
+        return False
+
+
+def grammar_self_test(report):
+    """The grammars parse the research notes' examples and reject typos of them."""
+    for kind, text in (("urscript", _UR), ("src", _SRC), ("dat", _DAT)):
+        report.check(_parses(kind, text), f"grammar_samples:{kind}", None,
+                     f"self-test: the {kind} grammar rejects the notes' example")
+    for kind, text, what, typo in GRAMMAR_TYPOS:
+        bad = typo(text)
+        report.check(bad != text and not _parses(kind, bad), f"grammar_samples:{kind}", None,
+                     f"self-test: the {kind} grammar accepts the example with `{what}`")
+
+
+def _size(entry):
+    return sum(os.path.getsize(f) for f in entry.get("files", []) if os.path.isfile(f))
+
+
+def _target(entry, suffix):
+    """The file of `entry` a corruption for `suffix` edits (the main file, not a twin)."""
+    return next((f for f in entry.get("files", []) if f.endswith(suffix) and not
+                 f.endswith(("_pendant.script", ".approach.yaml", ".speed_limit.yaml",
+                             ".path.yaml"))), None)
+
+
 def run(report, entries, vendor):
-    """Adds one check per applicable corruption to `report`."""
-    for entry in entries:
+    """The grammar self-test, then each corruption of each format once, on the smallest
+    export it applies to: the corrupted run must report a failure the clean run did not."""
+    grammar_self_test(report)
+    done = set()
+    for entry in sorted(entries, key=_size):
         fmt = entry.get("format")
+        todo = [c for c in CORRUPTIONS.get(fmt, []) if (fmt, c[1]) not in done]
+        if not todo:
+            continue
         clean = common.Report()
         check_exports.check_export(clean, entry, vendor)
         baseline = failure_keys(clean)
-        for suffix, what, corrupt in CORRUPTIONS.get(fmt, []):
-            targets = [f for f in entry.get("files", []) if f.endswith(suffix) and not
-                       f.endswith(("_pendant.script", ".approach.yaml", ".speed_limit.yaml",
-                                   ".path.yaml"))]
-            for path in targets[:1]:
-                with open(path, "rb") as f:
-                    original = f.read().decode("latin-1")
-                new = corrupt(original)
-                if new is None:
-                    report.notes.append(f"self-test: `{what}` does not apply to {path}")
-                    continue
-                common.OVERRIDES[path] = new.encode("utf-8")
-                try:
-                    dirty = common.Report()
-                    check_exports.check_export(dirty, entry, vendor)
-                finally:
-                    del common.OVERRIDES[path]
-                caught = failure_keys(dirty) - baseline
-                report.check(bool(caught), path, None, f"self-test: `{what}` was not caught")
+        for suffix, what, corrupt in todo:
+            path = _target(entry, suffix)
+            if path is None:
+                continue
+            with open(path, "rb") as f:
+                new = corrupt(f.read().decode("latin-1"))
+            if new is None:
+                continue
+            done.add((fmt, what))
+            common.OVERRIDES[path] = new.encode("utf-8")
+            try:
+                dirty = common.Report()
+                check_exports.check_export(dirty, entry, vendor)
+            finally:
+                del common.OVERRIDES[path]
+            caught = failure_keys(dirty) - baseline
+            report.check(bool(caught), path, None, f"self-test: `{what}` was not caught")
+    formats = {e.get("format") for e in entries}
+    for fmt in sorted(formats & set(CORRUPTIONS)):
+        skipped = [what for _, what, _ in CORRUPTIONS[fmt] if (fmt, what) not in done]
+        if skipped:
+            report.notes.append(f"self-test: no {fmt} export to corrupt with {skipped}")

@@ -71,7 +71,7 @@ def krl(report, path, text):
 
 def ros2(report, path, text):
     try:
-        value = yaml.safe_load(text)
+        value = yaml.load(text, Loader=check_ros2.SAFE_LOADER)
     except yaml.YAMLError as e:
         report.check(False, path, None, f"YAML does not load: {e}")
         return
