@@ -130,6 +130,11 @@ pub enum StepOutcome {
     Executed(ExecutionEnd),
     /// The last executed plan is saved as an episode.
     EpisodeSaved(PathBuf),
+    /// An episode is exported for a real controller: the files written.
+    EpisodeExported {
+        /// The files and folders written.
+        files: Vec<PathBuf>,
+    },
     /// An episode is loaded for a replay.
     EpisodeLoaded {
         /// Its name.
@@ -189,6 +194,7 @@ impl StepOutcome {
             },
             O::EpisodeSaved(_) => "episode_saved",
             O::EpisodeLoaded { .. } => "episode_loaded",
+            O::EpisodeExported { .. } => "episode_exported",
             O::ViewUpdated => "view_updated",
             O::CameraRequested { .. } => "camera_requested",
             O::ScreenshotRequested(_) => "screenshot_requested",
@@ -297,6 +303,9 @@ impl Operator {
                     })
             }
             S::Replay => self.replay_episode(),
+            S::ExportEpisode { format, path } => {
+                self.export_episode(&format, std::path::Path::new(&path))
+            }
             S::Camera { eye, target } => Ok(StepOutcome::CameraRequested { eye, target }),
             S::Screenshot(path) => Ok(StepOutcome::ScreenshotRequested(PathBuf::from(path))),
             S::SetTool { robot, tool } => self.set_tool(&robot, tool),

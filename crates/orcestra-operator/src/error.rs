@@ -118,7 +118,21 @@ pub enum OperatorError {
     /// Replay without an episode.
     #[error("no episode loaded")]
     NoEpisode,
-    /// No robot of the episode's model to replay on.
+    /// An export format that does not exist.
+    #[error("unknown export format `{0}` (urscript, krl, ros2, unitree, csv)")]
+    UnknownExportFormat(String),
+    /// The episode's replay does not validate where its robot stands: not exported.
+    #[error("not exported: the episode does not validate where `{robot}` stands: {reasons}")]
+    ExportRejected {
+        /// The robot.
+        robot: String,
+        /// Why, one reason after the other.
+        reasons: String,
+    },
+    /// The exporter refused (a format that does not fit, a limit, a name, a path).
+    #[error("export refused")]
+    Export(#[source] orcestra_export::ExportError),
+    /// No robot of the episode's model in the scene.
     #[error("no `{0}` robot to replay on")]
     NoRobotForEpisode(String),
     /// An episode or script file cannot be read or written.
@@ -180,6 +194,9 @@ impl OperatorError {
             E::NothingToSave => "nothing_to_save",
             E::NoEpisode => "no_episode",
             E::NoRobotForEpisode(_) => "no_robot_for_episode",
+            E::UnknownExportFormat(_) => "unknown_export_format",
+            E::ExportRejected { .. } => "export_rejected",
+            E::Export(_) => "export",
             E::File { .. } => "file",
             E::ThreadNotStarted => "thread_not_started",
             E::NothingExecuted => "nothing_executed",

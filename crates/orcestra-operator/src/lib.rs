@@ -17,6 +17,7 @@
 mod apply;
 mod error;
 pub mod exec;
+mod export;
 mod jog;
 pub mod language;
 pub mod picking;

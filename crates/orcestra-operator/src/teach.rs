@@ -431,11 +431,9 @@ impl Operator {
         Ok(self.loaded_episode.insert(e))
     }
 
-    /// Replays the loaded (else the last) episode relative to where its robot stands now:
-    /// its base-frame waypoints go through the robot's current base pose into a plan, which
-    /// is validated and previewed (confirm to run it).
-    pub(crate) fn replay_episode(&mut self) -> Result<StepOutcome, OperatorError> {
-        self.ensure_idle()?;
+    /// The loaded (else the last) episode and the robot it runs on: the scene's robot of
+    /// its id when that is its model, else the selected robot of its model.
+    pub(crate) fn episode_and_robot(&self) -> Result<(Episode, PlacedRobot), OperatorError> {
         let e = self
             .loaded_episode
             .clone()
@@ -449,6 +447,15 @@ impl Operator {
                 .cloned()
                 .ok_or_else(|| OperatorError::NoRobotForEpisode(e.model.to_string()))?,
         };
+        Ok((e, robot))
+    }
+
+    /// Replays the loaded (else the last) episode relative to where its robot stands now:
+    /// its base-frame waypoints go through the robot's current base pose into a plan, which
+    /// is validated and previewed (confirm to run it).
+    pub(crate) fn replay_episode(&mut self) -> Result<StepOutcome, OperatorError> {
+        self.ensure_idle()?;
+        let (e, robot) = self.episode_and_robot()?;
         let proposal = self.pipeline_mut()?.propose_episode(&e, Some(&robot.id))?;
         self.selected = Some(robot.id.clone());
         self.waypoints = self.taught_points_of(proposal.plan());

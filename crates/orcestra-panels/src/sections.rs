@@ -21,6 +21,10 @@ pub struct PanelState {
     pub jog_rot_step: f64,
     /// The command being typed.
     pub command_text: String,
+    /// The controller format the Export button writes (`urscript`, `krl`, ...).
+    pub export_format: String,
+    /// The file the Export button writes.
+    pub export_path: String,
 }
 
 impl Default for PanelState {
@@ -30,6 +34,8 @@ impl Default for PanelState {
             jog_step: 0.02,
             jog_rot_step: 0.1,
             command_text: String::new(),
+            export_format: "urscript".into(),
+            export_path: "episode.script".into(),
         }
     }
 }
@@ -364,6 +370,59 @@ pub fn episode_buttons(ui: &mut egui::Ui, view: &OperatorView, path: &str, out: 
     if out.button(ui, !view.executing, "Replay") {
         out.push(OperatorStep::Replay);
     }
+}
+
+/// The controller formats of the Export row, with the extension each writes.
+pub const EXPORT_FORMATS: [(&str, &str); 5] = [
+    ("urscript", "script"),
+    ("krl", "src"),
+    ("ros2", "yaml"),
+    ("unitree", ""),
+    ("csv", "csv"),
+];
+
+/// Export of the loaded (else the last) episode for a real controller: the format, the
+/// file name (its extension follows the format) and Export.
+pub fn export_row(
+    ui: &mut egui::Ui,
+    view: &OperatorView,
+    state: &mut PanelState,
+    out: &mut Collect,
+) {
+    ui.horizontal(|ui| {
+        let before = state.export_format.clone();
+        let combo = egui::ComboBox::from_label("Format")
+            .selected_text(state.export_format.as_str())
+            .show_ui(ui, |ui| {
+                for (format, _) in EXPORT_FORMATS {
+                    let resp =
+                        ui.selectable_value(&mut state.export_format, format.to_owned(), format);
+                    out.note(format, &resp);
+                }
+            });
+        out.note("Format", &combo.response);
+        if state.export_format != before {
+            state.export_path = with_format_extension(&state.export_path, &state.export_format);
+        }
+        ui.text_edit_singleline(&mut state.export_path);
+        let any = view.loaded_episode.is_some() || view.last_episode.is_some();
+        if out.button(ui, any && !view.executing, "Export") {
+            out.push(OperatorStep::ExportEpisode {
+                format: state.export_format.clone(),
+                path: state.export_path.clone(),
+            });
+        }
+    });
+}
+
+/// `path` with the extension `format` writes (none for a rosbag2 folder).
+pub fn with_format_extension(path: &str, format: &str) -> String {
+    let ext = EXPORT_FORMATS
+        .iter()
+        .find(|(f, _)| *f == format)
+        .map_or("", |(_, e)| *e);
+    let p = std::path::Path::new(path).with_extension(ext);
+    p.to_string_lossy().into_owned()
 }
 
 /// The desktop's command line: a text box, Run (or Enter), and where commands go.

@@ -153,6 +153,15 @@ pub enum OperatorStep {
     LoadEpisode(String),
     /// Replay the loaded episode (preview; confirm to run).
     Replay,
+    /// Export the loaded (else the last) episode for a real controller, validated where its
+    /// robot stands now (nothing moves): `format` is `urscript`, `krl`, `ros2`, `unitree` or
+    /// `csv`; `path` names the file (KRL: the `.src`; unitree: the rosbag2 folder).
+    ExportEpisode {
+        /// The controller format.
+        format: String,
+        /// The file to write.
+        path: String,
+    },
     /// Point the camera.
     Camera {
         /// Eye, world, m.
