@@ -66,6 +66,11 @@ pub struct ArmProgram {
     pub trajectory: JointTrajectory,
     /// The sample index of each taught waypoint, in order.
     pub waypoint_samples: Vec<usize>,
+    /// Each gripper action with the sample where the arm stops for it (it holds still
+    /// through the dwell that follows).
+    pub gripper_actions: Vec<(usize, orcestra_plan::GripperEvent)>,
+    /// The tool on the flange, when the episode carries one.
+    pub tool: Option<orcestra_plan::ToolModel>,
     /// `base_link → tool0`.
     pub tool0: Chain,
     /// `base_link → flange` (KUKA's `$FLANGE`).
@@ -75,6 +80,29 @@ pub struct ArmProgram {
 }
 
 impl ArmProgram {
+    /// The gripper actions at sample `k`, as comment text.
+    pub fn gripper_notes(&self, k: usize) -> Vec<String> {
+        self.gripper_actions
+            .iter()
+            .filter(|(s, _)| *s == k)
+            .map(|(_, e)| gripper_note(e))
+            .collect()
+    }
+
+    /// Samples the controller must stop exactly at: the taught waypoints and the gripper
+    /// actions.
+    pub fn exact_samples(&self) -> Vec<usize> {
+        let mut k: Vec<usize> = self
+            .waypoint_samples
+            .iter()
+            .copied()
+            .chain(self.gripper_actions.iter().map(|(s, _)| *s))
+            .collect();
+        k.sort_unstable();
+        k.dedup();
+        k
+    }
+
     /// `q0`: the joints the motion starts from.
     pub fn q0(&self) -> &[f64] {
         self.trajectory
@@ -82,6 +110,23 @@ impl ArmProgram {
             .first()
             .map_or(&[][..], |p| p.positions.as_slice())
     }
+}
+
+/// A gripper action as comment text.
+pub fn gripper_note(e: &orcestra_plan::GripperEvent) -> String {
+    let what = match &e.action {
+        orcestra_plan::GripperAction::Grasp { object } => {
+            format!(
+                "grasp '{}' (close / vacuum on)",
+                crate::number::ascii(object)
+            )
+        }
+        orcestra_plan::GripperAction::Release => "release (open / vacuum off)".into(),
+    };
+    format!(
+        "gripper: {what} here, then hold {} s: put your gripper's command here",
+        crate::number::fixed(e.dwell_s, 2)
+    )
 }
 
 /// A mobile base's validated route, robot-relative (the base frame where it stands at the
@@ -153,6 +198,7 @@ impl ExportJob {
                 joint_trajectory,
                 *path_start,
                 target_joints,
+                episode.tool,
             )?)),
             Preview::Base {
                 route,
@@ -211,6 +257,7 @@ fn arm_program(
     joint_trajectory: &JointTrajectory,
     path_start: usize,
     target_joints: &[Vec<f64>],
+    tool: Option<orcestra_plan::ToolModel>,
 ) -> Result<ArmProgram, ExportError> {
     let info = catalogue::model_info(model).ok_or_else(|| ExportError::FormatDoesNotFit {
         format: "any",
@@ -247,7 +294,26 @@ fn arm_program(
         )));
     }
     let waypoint_samples = waypoint_samples(&trajectory, target_joints)?;
+    let gripper_actions = trajectory
+        .gripper_events
+        .iter()
+        .map(|e| {
+            let k = trajectory
+                .points
+                .iter()
+                .position(|p| (p.time_from_start - e.time_from_start).abs() < 1e-9)
+                .ok_or_else(|| {
+                    ExportError::PlanMismatch(format!(
+                        "the gripper action at {:.3} s is not at a sample",
+                        e.time_from_start
+                    ))
+                })?;
+            Ok((k, e.clone()))
+        })
+        .collect::<Result<Vec<_>, ExportError>>()?;
     Ok(ArmProgram {
+        gripper_actions,
+        tool,
         model: model.clone(),
         joint_names: trajectory.joint_names.clone(),
         limits: tool0.limits().to_vec(),

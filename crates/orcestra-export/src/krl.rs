@@ -135,7 +135,7 @@ pub(crate) fn export(
     let kept = match options.style {
         Style::Dense => decimate(arm),
         Style::Waypoints => {
-            let mut k = arm.waypoint_samples.clone();
+            let mut k = arm.exact_samples();
             k.retain(|&s| s != 0);
             k.dedup();
             k
@@ -242,7 +242,8 @@ fn source(
         None => "PTP XQ0".into(),
     });
     for (n, &k) in kept.iter().enumerate() {
-        let last = n + 1 == kept.len();
+        let grips = arm.gripper_notes(k);
+        let last = n + 1 == kept.len() || !grips.is_empty();
         let motion = if last {
             format!("PTP XP{}", n + 1)
         } else {
@@ -252,6 +253,12 @@ fn source(
             Some(note) => format!("{motion} ; {note}"),
             None => motion,
         });
+        for note in grips {
+            l.push(format!("; {note}"));
+        }
+        if let Some((_, e)) = arm.gripper_actions.iter().find(|(s, _)| *s == k) {
+            l.push(format!("WAIT SEC {}", fixed(e.dwell_s, 2)));
+        }
     }
     l.push("END".into());
     l
@@ -320,11 +327,12 @@ fn decimate(arm: &ArmProgram) -> Vec<usize> {
         .iter()
         .map(|p| arm.tool0.fk(&p.positions).translation.vector)
         .collect();
+    let exact = arm.exact_samples();
     let mut kept = Vec::new();
     let mut from = 0;
     let mut k = 1;
     while k <= last {
-        let must = k == last || arm.waypoint_samples.contains(&k);
+        let must = k == last || exact.contains(&k);
         let moved = points[k]
             .positions
             .iter()

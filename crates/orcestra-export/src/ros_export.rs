@@ -64,6 +64,11 @@ pub(crate) fn arm(
         .iter()
         .enumerate()
         .map(|(n, &k)| (k, format!("waypoint {}", n + 1)))
+        .chain(
+            arm.gripper_actions
+                .iter()
+                .map(|(k, e)| (*k, crate::job::gripper_note(e))),
+        )
         .collect();
     // At rest at the end: joint_trajectory_controller holds the last point, so its
     // accelerations are those of a robot standing still (the pre-solve's last sample

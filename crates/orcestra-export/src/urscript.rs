@@ -70,6 +70,14 @@ pub(crate) fn export(
     );
     body.push("# poses: p[x,y,z,rx,ry,rz] of tool0 in the controller base (URDF base_link yawed by pi), m, rotation vector".into());
     body.push("# TCP: tool0 = the tool flange; set_tcp below is the identity, the installation's payload is kept".into());
+    body.push(match arm.tool {
+        Some(tool) => format!(
+            "# tool: {} on the flange; {} gripper action(s) marked `gripper:` below, to be wired to its commands",
+            tool.key(),
+            arm.gripper_actions.len()
+        ),
+        None => "# tool: none in the episode".into(),
+    });
     body.push("set_tcp(p[0.000000, 0.000000, 0.000000, 0.000000, 0.000000, 0.000000])".into());
     body.push(format!(
         "textmsg(\"orcestra: {}, move to q0\")",
@@ -147,7 +155,7 @@ fn dense(
     rate: f64,
 ) -> Result<(Vec<String>, usize), ExportError> {
     let period = options.ur_series.period_s();
-    let setpoints = aligned_setpoints(&arm.trajectory, &arm.waypoint_samples, period);
+    let setpoints = aligned_setpoints(&arm.trajectory, &arm.exact_samples(), period);
     let positions: Vec<Vec<f64>> = setpoints.iter().map(|s| s.positions.clone()).collect();
     check_steps(&arm.joint_names, &positions, &arm.limits, rate, period)?;
     let mut lines = Vec::with_capacity(setpoints.len() + 8);
@@ -161,6 +169,10 @@ fn dense(
             fixed(period, 3),
             fixed(LOOKAHEAD_S, 2)
         ));
+        // The stream holds still through the dwell that follows.
+        if let Some(k) = s.sample {
+            lines.extend(arm.gripper_notes(k).into_iter().map(|n| format!("# {n}")));
+        }
     }
     let min_speed = arm
         .limits
@@ -193,7 +205,8 @@ fn waypoints(
     let mut lines = Vec::new();
     for (i, &k) in arm.waypoint_samples.iter().enumerate() {
         // tcp[i] is the previous point, tcp[i + 1] this one, tcp[i + 2] the next.
-        let r = if i == 0 || i + 1 == n {
+        let grips = arm.gripper_notes(k);
+        let r = if i == 0 || i + 1 == n || !grips.is_empty() {
             0.0
         } else {
             let before = (tcp[i + 1] - tcp[i]).norm();
@@ -210,6 +223,12 @@ fn waypoints(
             fixed(v, 4),
             fixed(r, 4)
         ));
+        for note in grips {
+            lines.push(format!("# {note}"));
+        }
+        if let Some((_, e)) = arm.gripper_actions.iter().find(|(s, _)| *s == k) {
+            lines.push(format!("sleep({})", fixed(e.dwell_s, 2)));
+        }
     }
     (lines, n + 1)
 }

@@ -85,3 +85,26 @@ pub fn g1_episode() -> (Episode, Vec<u8>) {
         .into_bytes();
     (episode, bytes)
 }
+
+/// The export job of a relocation on the pick-and-place scene ("move the orange cube to
+/// table b"), recorded as an episode of the robot that does it.
+pub fn relocation_job(command: &str) -> ExportJob {
+    let scene = orcestra_plan::pick_place_scene();
+    let mut pipeline = Pipeline::new(scene.clone(), PipelineOptions::default()).unwrap();
+    let (_, proposal) = pipeline.propose_command(command).unwrap();
+    let validated = match pipeline.validate(proposal) {
+        Validation::Valid(v) => v,
+        Validation::Invalid(r) => panic!("{:?}", r.report()),
+    };
+    let robot = scene.robot(&validated.plan().robot_id).unwrap().clone();
+    let q0 = orcestra_robot_model::ModelRegistry::shared()
+        .get(&robot.model, None)
+        .unwrap()
+        .joints_of(&robot);
+    let episode = orcestra_pipeline::episode_from_plan("relocation", validated.plan(), &robot, q0);
+    let bytes = orcestra_plan::io::to_json_string(&episode)
+        .unwrap()
+        .into_bytes();
+    let confirmed = pipeline.confirm(validated);
+    ExportJob::from_confirmed(&confirmed, &episode, &bytes, &robot.world_from_base).unwrap()
+}
