@@ -314,6 +314,19 @@ fn every_example_exports_in_every_fitting_format_and_passes_the_third_party_chec
                 a.display()
             );
         }
+        let distro = ["rolling", "humble"]
+            .into_iter()
+            .find(|d| case.flags.contains(d))
+            .unwrap_or("jazzy");
+        let start_pose = case
+            .flags
+            .iter()
+            .find_map(|f| f.strip_prefix("--start-pose="))
+            .map(|p| {
+                p.split(',')
+                    .map(|v| v.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            });
         manifest_exports.push(json!({
             "episode_file": case.episode,
             "model": case.model,
@@ -321,7 +334,8 @@ fn every_example_exports_in_every_fitting_format_and_passes_the_third_party_chec
             "style": case.style,
             "options": {
                 "ur_series": if case.flags.contains(&"e-series") { "e-series" } else { "cb3" },
-                "ros_distro": if case.flags.contains(&"rolling") { "rolling" } else { "humble" },
+                "ros_distro": distro,
+                "start_pose": start_pose,
                 "kuka_names": if case.flags.contains(&"experimental") { "experimental" } else { "kroshu" },
             },
             "files": files,
@@ -457,6 +471,19 @@ fn bad_input_is_refused_with_a_clear_error_and_nothing_half_written() {
         &["export", "/no/such/episode.json", "--format", "csv"],
         2,
         "cannot read",
+    );
+    // Humble keeps base_link goals in base_link: a map pose is needed.
+    refused(
+        &[
+            "export",
+            scout.to_str().unwrap(),
+            "--format",
+            "ros2",
+            "--ros-distro",
+            "humble",
+        ],
+        2,
+        "--start-pose",
     );
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

@@ -44,8 +44,8 @@ pub struct Args {
     /// KRL `$APO.CPTP`, % (1–100).
     #[arg(long, default_value_t = 50)]
     pub krl_approximation: u32,
-    /// Nav2 goal form: `humble`, `jazzy` or `rolling`.
-    #[arg(long, default_value = "humble")]
+    /// Nav2 goal form: `jazzy` (default), `humble` (needs --start-pose) or `rolling`.
+    #[arg(long, default_value = "jazzy")]
     pub ros_distro: String,
     /// KUKA joint names for ROS 2: `kroshu` (joint_1..6; default) or `experimental`
     /// (joint_a1..a6).
@@ -54,6 +54,10 @@ pub struct Args {
     /// The real robot's current joints (comma-separated, rad): times the ROS approach to q0.
     #[arg(long, allow_hyphen_values = true)]
     pub from_joints: Option<String>,
+    /// The Scout's pose in `map` at the start, `x,y,yaw` (m, rad): the Nav2 goal is written
+    /// in `map` (required for Humble, whose navigator keeps `base_link` goals as they are).
+    #[arg(long, allow_hyphen_values = true)]
+    pub start_pose: Option<String>,
 }
 
 /// Runs `orcestra export`.
@@ -101,10 +105,17 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
                     options.format.name()
                 )));
             }
-            for file in &export.files {
-                if let orcestra_export::ExportFile::Text { text, .. } = file {
-                    print!("{text}");
-                }
+            // The main file only: two programs (or two YAML documents) in one stream would
+            // be one the controller misreads.
+            if let Some(orcestra_export::ExportFile::Text { text, .. }) = export.files.first() {
+                print!("{text}");
+            }
+            let rest: Vec<&str> = export.files.iter().skip(1).map(|f| f.name()).collect();
+            if !rest.is_empty() {
+                eprintln!(
+                    "not written (name the output with --out to get them): {}",
+                    rest.join(", ")
+                );
             }
         }
     }
@@ -259,6 +270,11 @@ fn options(args: &Args) -> Result<ExportOptions, Failure> {
         .from_joints
         .as_deref()
         .map(|t| args::numbers(t).map_err(|e| bad_input(format!("--from-joints: {e:#}"))))
+        .transpose()?;
+    o.start_pose = args
+        .start_pose
+        .as_deref()
+        .map(|t| args::fixed::<3>(t, "start-pose").map_err(|e| bad_input(format!("{e:#}"))))
         .transpose()?;
     o.check().map_err(export_failure)?;
     Ok(o)

@@ -183,8 +183,9 @@ def check_motions(report, path, lines, export, points):
         name, approx, comment = m.group(1), m.group(2), m.group(3) or ""
         last = lineno == motions[-1][0]
         report.check(name == f"XP{n}", path, lineno, f"point {name} out of sequence (XP{n})")
-        report.check(bool(approx) != last, path, lineno,
-                     "the last PTP must be exact, every other one C_PTP")
+        exact = last or "taught waypoint" in comment or "gripper:" in comment
+        report.check(bool(approx) != exact, path, lineno,
+                     "the last PTP and the taught waypoints must be exact, every other one C_PTP")
         used.append(name)
         if "taught waypoint" in comment:
             fm = FLANGE.search(comment)

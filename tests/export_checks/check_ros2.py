@@ -217,14 +217,21 @@ def check_scout(report, export, store):
     if not report.check(goal is not None, export.files, None, "no X.yaml (the Nav2 goal)"):
         return
     distro = export.options.get("ros_distro", "humble")
+    # With a start pose the goal is in map: the route points through that pose (Humble's
+    # navigator keeps goal poses in their frame); without one it is robot-relative.
+    start = export.options.get("start_pose")
+    frame = "map" if start else "base_link"
+    x0, y0, yaw0 = start or (0.0, 0.0, 0.0)
+    c, s_ = math.cos(yaw0), math.sin(yaw0)
+    floor = [[x0 + c * p[0] - s_ * p[1], y0 + s_ * p[0] + c * p[1]] for p in export.floor]
     value, _ = load_yaml(report, goal, export)
     msg = strict(report, goal, store, rosmsg_check.NAV_GOAL_TYPE, value) if value else None
     if msg is not None:
         poses = msg.poses.poses if distro == "rolling" else msg.poses
         if distro == "rolling":
-            check_header(report, goal, msg.poses.header, "poses.header")
+            check_header(report, goal, msg.poses.header, "poses.header", frame)
         report.check(msg.behavior_tree == "", goal, None, "behavior_tree is not ''")
-        check_goal_poses(report, goal, poses, export)
+        check_goal_poses(report, goal, poses, floor, (x0, y0), frame)
     base = goal[:-len(".yaml")]
     value, _ = load_yaml(report, base + ".speed_limit.yaml", export)
     limit = strict(report, base + ".speed_limit.yaml", store, "nav2_msgs/msg/SpeedLimit",
@@ -236,19 +243,19 @@ def check_scout(report, export, store):
     value, _ = load_yaml(report, base + ".path.yaml", export)
     path = strict(report, base + ".path.yaml", store, "nav_msgs/msg/Path", value) if value else None
     if path is not None:
-        check_header(report, base + ".path.yaml", path.header, "header")
+        check_header(report, base + ".path.yaml", path.header, "header", frame)
         for i, pose in enumerate(path.poses):
-            check_header(report, base + ".path.yaml", pose.header, f"poses[{i}].header")
+            check_header(report, base + ".path.yaml", pose.header, f"poses[{i}].header", frame)
             check_quaternion(report, base + ".path.yaml", pose.pose.orientation, f"poses[{i}]")
         xy = np.array([[p.pose.position.x, p.pose.position.y] for p in path.poses]).reshape(-1, 2)
-        for k, point in enumerate(export.floor, 1):
+        for k, point in enumerate(floor, 1):
             gap = float(np.min(np.linalg.norm(xy - np.asarray(point), axis=1))) if len(xy) else 1e9
             report.check(gap <= 0.1, base + ".path.yaml", None,
                          f"the path passes {gap:.3f} m from route point {k} (> 0.1 m)")
 
 
-def check_header(report, path, header, what):
-    report.check(header.frame_id == "base_link", path, None, f"{what}.frame_id is not base_link")
+def check_header(report, path, header, what, frame="base_link"):
+    report.check(header.frame_id == frame, path, None, f"{what}.frame_id is not {frame}")
     report.check(header.stamp.sec == 0 and header.stamp.nanosec == 0, path, None,
                  f"{what}.stamp is not 0")
 
@@ -259,12 +266,12 @@ def check_quaternion(report, path, q, what):
     report.check(abs(q.x) <= 1e-9 and abs(q.y) <= 1e-9, path, None, f"{what}: not a yaw rotation")
 
 
-def check_goal_poses(report, path, poses, export):
-    report.check(len(poses) == len(export.floor), path, None,
-                 f"{len(poses)} goal poses for {len(export.floor)} route points")
-    previous = np.zeros(2)
-    for i, (pose, point) in enumerate(zip(poses, export.floor)):
-        check_header(report, path, pose.header, f"poses[{i}].header")
+def check_goal_poses(report, path, poses, floor, start, frame):
+    report.check(len(poses) == len(floor), path, None,
+                 f"{len(poses)} goal poses for {len(floor)} route points")
+    previous = np.asarray(start, dtype=float)
+    for i, (pose, point) in enumerate(zip(poses, floor)):
+        check_header(report, path, pose.header, f"poses[{i}].header", frame)
         check_quaternion(report, path, pose.pose.orientation, f"poses[{i}]")
         p, point = pose.pose.position, np.asarray(point, dtype=float)
         report.check(abs(p.x - point[0]) <= 1e-6 and abs(p.y - point[1]) <= 1e-6 and p.z == 0,

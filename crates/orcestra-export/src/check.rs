@@ -27,7 +27,7 @@ pub fn check_motion(
                 .iter()
                 .chain(&p.velocities)
                 .all(|v| v.is_finite());
-        if !finite || p.positions.len() != limits.len() {
+        if !finite || p.positions.len() != limits.len() || p.velocities.len() != limits.len() {
             return Err(ExportError::NonFinite { sample });
         }
         for (j, (limit, &q)) in limits.iter().zip(&p.positions).enumerate() {
@@ -55,6 +55,9 @@ pub fn check_motion(
                 });
             }
         }
+        if sample > 0 {
+            check_interval(trajectory, sample, limits, playback_rate)?;
+        }
     }
     if let Some(last) = trajectory.points.last() {
         for (j, v) in last.velocities.iter().enumerate() {
@@ -64,6 +67,36 @@ pub fn check_motion(
                     speed: v.abs(),
                 });
             }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an interval into `sample` that its samples' positions cross faster than
+/// ρ·v_max (the speed fields could say otherwise), or one that runs back in time.
+fn check_interval(
+    trajectory: &JointTrajectory,
+    sample: usize,
+    limits: &[JointLimits],
+    playback_rate: f64,
+) -> Result<(), ExportError> {
+    let (a, b) = (&trajectory.points[sample - 1], &trajectory.points[sample]);
+    let dt = b.time_from_start - a.time_from_start;
+    if dt < 0.0 {
+        return Err(ExportError::NonFinite { sample });
+    }
+    for (j, limit) in limits.iter().enumerate() {
+        let step = (b.positions[j] - a.positions[j]).abs();
+        let cap = playback_rate * limit.velocity;
+        // The mean speed over an interval never exceeds the largest speed within it.
+        if step > cap * dt * (1.0 + 1e-3) + 1e-9 {
+            return Err(ExportError::SpeedLimit {
+                sample,
+                time_s: b.time_from_start,
+                joint: trajectory.joint_names.get(j).cloned().unwrap_or_default(),
+                speed: if dt > 0.0 { step / dt } else { f64::INFINITY },
+                limit: cap,
+            });
         }
     }
     Ok(())
@@ -89,6 +122,34 @@ pub fn check_steps(
                     joint: joint_names.get(j).cloned().unwrap_or_default(),
                     speed: step / period_s,
                     limit: cap,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a setpoint (one every `period_s`) outside the position limits (an interpolated stream between samples
+/// that are inside them can still overshoot).
+pub fn check_positions(
+    joint_names: &[String],
+    setpoints: &[Vec<f64>],
+    limits: &[JointLimits],
+    period_s: f64,
+) -> Result<(), ExportError> {
+    for (k, q) in setpoints.iter().enumerate() {
+        for (j, (limit, &value)) in limits.iter().zip(q).enumerate() {
+            if !value.is_finite()
+                || value < limit.lower - POSITION_TOLERANCE_RAD
+                || value > limit.upper + POSITION_TOLERANCE_RAD
+            {
+                return Err(ExportError::JointLimit {
+                    sample: k,
+                    time_s: k as f64 * period_s,
+                    joint: joint_names.get(j).cloned().unwrap_or_default(),
+                    value,
+                    lower: limit.lower,
+                    upper: limit.upper,
                 });
             }
         }

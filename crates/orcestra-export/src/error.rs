@@ -77,6 +77,18 @@ pub enum ExportError {
         /// Waypoint number (1-based).
         waypoint: usize,
     },
+    /// A program longer than the controller takes in one file.
+    #[error(
+        "the program would have {lines} motion lines, more than the {max} one file takes: {hint}"
+    )]
+    TooLong {
+        /// Motion lines.
+        lines: usize,
+        /// The most written.
+        max: usize,
+        /// What to do instead.
+        hint: &'static str,
+    },
     /// A program name the controller cannot take.
     #[error("`{name}` is not a legal {target} program name: {why}")]
     IllegalName {

@@ -1,8 +1,9 @@
 //! KUKA KRL for the KR 600 on a KR C4: a `.src` + `.dat` pair of one name. Axis targets in
 //! degrees (E6AXIS, declared and initialised in the `.dat`), the INI fold, a BCO run to `q0`,
-//! `PTP … C_PTP` with `$APO.CPTP`, an exact stop at the end, `$VEL_AXIS`/`$ACC_AXIS` from
-//! ρ, CRLF. orcestra's URDF axes are the controller's A1..A6 with no sign flip (verified in
-//! the export notes), so `A_i = q_i · 180/π`.
+//! `PTP … C_PTP` with `$APO.CPTP` between exact stops at the taught waypoints, the gripper
+//! actions and the end, `$VEL_AXIS`/`$ACC_AXIS` from ρ, CRLF. orcestra's URDF axes are the
+//! controller's A1..A6 with no sign flip (verified in the export notes), so
+//! `A_i = q_i · 180/π`.
 
 use crate::number::fixed;
 use crate::{
@@ -95,6 +96,23 @@ const KEYWORDS: &[&str] = &[
     "WHILE",
     "EXOR",
     "ENUM",
+    "INT",
+    "REAL",
+    "BOOL",
+    "CHAR",
+    "FRAME",
+    "POS",
+    "E6POS",
+    "AXIS",
+    "E6AXIS",
+    "LOAD",
+    "SPLINE",
+    "ENDSPLINE",
+    "SPL",
+    "SPTP",
+    "SLIN",
+    "SCIRC",
+    "CONST",
 ];
 
 /// Refuses a name a KR C4 cannot take as a program (and file) name.
@@ -243,7 +261,9 @@ fn source(
     });
     for (n, &k) in kept.iter().enumerate() {
         let grips = arm.gripper_notes(k);
-        let last = n + 1 == kept.len() || !grips.is_empty();
+        // orcestra's path passes exactly through every taught waypoint: stop there exactly
+        // rather than approximate it.
+        let last = n + 1 == kept.len() || !grips.is_empty() || arm.waypoint_samples.contains(&k);
         let motion = if last {
             format!("PTP XP{}", n + 1)
         } else {
@@ -366,11 +386,17 @@ fn chord_deviation(
 ) -> f64 {
     let points = &arm.trajectory.points;
     let (qa, qb) = (&points[a].positions, &points[b].positions);
-    let span = points[b].time_from_start - points[a].time_from_start;
-    let s = if span > 0.0 {
-        (points[i].time_from_start - points[a].time_from_start) / span
+    // The chord's point nearest sample i in joint space (a PTP moves the axes in
+    // proportion, whatever its timing).
+    let (mut along, mut length) = (0.0, 0.0);
+    for ((x, y), q) in qa.iter().zip(qb).zip(&points[i].positions) {
+        along += (q - x) * (y - x);
+        length += (y - x) * (y - x);
+    }
+    let s = if length > 0.0 {
+        (along / length).clamp(0.0, 1.0)
     } else {
-        0.5
+        0.0
     };
     let q: Vec<f64> = qa.iter().zip(qb).map(|(x, y)| x + s * (y - x)).collect();
     (arm.tool0.fk(&q).translation.vector - tcp[i]).norm()

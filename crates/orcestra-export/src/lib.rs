@@ -25,7 +25,7 @@ mod ros_export;
 mod urscript;
 mod write;
 
-pub use check::{check_motion, check_steps};
+pub use check::{check_motion, check_positions, check_steps};
 pub use error::ExportError;
 pub use job::{ArmProgram, BaseProgram, ExportJob, HumanoidProgram, Program, Provenance};
 pub use krl::{KRL_NAME_MAX, check_krl_name};

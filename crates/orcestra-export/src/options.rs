@@ -117,6 +117,10 @@ pub struct ExportOptions {
     pub kuka_names: KukaNames,
     /// The robot's current joints, when known: times the ROS approach to `q0`.
     pub from_joints: Option<Vec<f64>>,
+    /// The base's pose in `map` at the start (`x`, `y` m, yaw rad): the Nav2 goal is then
+    /// written in `map` (needed for Humble, whose bt_navigator keeps `base_link` poses as
+    /// they are and re-anchors them to the moving robot).
+    pub start_pose: Option<[f64; 3]>,
 }
 
 impl ExportOptions {
@@ -128,9 +132,10 @@ impl ExportOptions {
             ur_series: UrSeries::Cb3,
             blend_radius_m: 0.0,
             krl_approximation_percent: 50,
-            ros_distro: RosDistro::Humble,
+            ros_distro: RosDistro::Jazzy,
             kuka_names: KukaNames::Kroshu,
             from_joints: None,
+            start_pose: None,
         }
     }
 

@@ -6,6 +6,7 @@
 use orcestra_plan::{JointTrajectory, JointTrajectoryPoint, RobotModel};
 
 use crate::number::fixed;
+use crate::ros::RosDistro;
 use crate::{
     ArmProgram, BaseProgram, Export, ExportError, ExportFile, ExportFormat, ExportJob,
     ExportOptions, ExportSummary, HumanoidProgram, KukaNames, header, peak_joint, ros,
@@ -18,8 +19,10 @@ pub const YAML_ARGUMENT_LIMIT_BYTES: usize = 120_000;
 const Q0_SPEED_FRACTION: f64 = 0.25;
 /// The G1 `arm_sdk` stream period, s (50 Hz).
 const ARM_SDK_PERIOD_S: f64 = 0.02;
-/// The `arm_sdk` weight ramps over this long at each end, s.
-const ARM_SDK_RAMP_S: f64 = 1.0;
+/// The `arm_sdk` weight ramps over this long at each end, s (0.2 per second, as Unitree's
+/// own arm_sdk example): the arms blend from wherever the locomotion controller holds them
+/// to the start of the motion, and back.
+const ARM_SDK_RAMP_S: f64 = 5.0;
 
 /// The controller topic and joint names of an arm.
 fn controller(arm: &ArmProgram, options: &ExportOptions) -> (&'static str, Vec<String>) {
@@ -54,59 +57,39 @@ pub(crate) fn arm(
         fixed(arm.trajectory.duration(), 3),
         fixed(approach_s, 1)
     );
-    let mut comments = header::provenance_lines(job, options, &summary);
-    comments.push(format!(
-        "send: ros2 topic pub --once -w 1 {topic} {} \"$(cat {stem}.yaml)\"",
-        ros::JOINT_TRAJECTORY_TYPE
-    ));
-    let marks: Vec<(usize, String)> = arm
-        .waypoint_samples
-        .iter()
-        .enumerate()
-        .map(|(n, &k)| (k, format!("waypoint {}", n + 1)))
-        .chain(
-            arm.gripper_actions
-                .iter()
-                .map(|(k, e)| (*k, crate::job::gripper_note(e))),
+    let points = at_rest_at_the_end(&arm.trajectory.points);
+    let marks = marks(arm);
+    let comments = header::provenance_lines(job, options, &summary);
+    // Too long for one `ros2 topic pub` argument: the bag carries it.
+    let unsent = ros::joint_trajectory_yaml(&comments, &names, &points, &marks)?;
+    let bag = unsent.len() > YAML_ARGUMENT_LIMIT_BYTES;
+    let send = if bag {
+        format!(
+            "send: ros2 bag play {stem}_bag (this file is too long for one ros2 topic pub argument; ros2 topic pub --yaml-file {stem}.yaml on Kilted and later)"
         )
-        .collect();
-    // At rest at the end: joint_trajectory_controller holds the last point, so its
-    // accelerations are those of a robot standing still (the pre-solve's last sample
-    // carries the one-sided braking value of its final interval).
-    let mut points = arm.trajectory.points.clone();
-    if let Some(last) = points.last_mut() {
-        last.accelerations.iter_mut().for_each(|a| *a = 0.0);
-    }
-    let yaml = ros::joint_trajectory_yaml(&comments, &names, &points, &marks)?;
-    let q0 = arm.q0().to_vec();
-    let zero = vec![0.0; q0.len()];
-    let approach_point = JointTrajectoryPoint {
-        time_from_start: approach_s,
-        positions: q0,
-        velocities: zero.clone(),
-        accelerations: zero,
+    } else {
+        format!(
+            "send: ros2 topic pub --once -w 1 {topic} {} \"$(cat {stem}.yaml)\"",
+            ros::JOINT_TRAJECTORY_TYPE
+        )
     };
-    let mut approach_comments = header::provenance_lines(
-        job,
-        options,
-        "the move to q0: send and wait before the path",
-    );
-    approach_comments.push(format!(
-        "send: ros2 topic pub --once -w 1 {topic} {} \"$(cat {stem}.approach.yaml)\"",
-        ros::JOINT_TRAJECTORY_TYPE
-    ));
-    let approach = ros::joint_trajectory_yaml(&approach_comments, &names, &[approach_point], &[])?;
+    let with_send = |mut c: Vec<String>, line: String| {
+        c.push(line);
+        c
+    };
+    let yaml = ros::joint_trajectory_yaml(&with_send(comments, send), &names, &points, &marks)?;
+    let approach = approach_yaml(job, options, stem, topic, &names, arm.q0(), approach_s)?;
     let mut files = vec![
         ExportFile::Text {
             name: format!("{stem}.yaml"),
-            text: yaml.clone(),
+            text: yaml,
         },
         ExportFile::Text {
             name: format!("{stem}.approach.yaml"),
             text: approach,
         },
     ];
-    if yaml.len() > YAML_ARGUMENT_LIMIT_BYTES {
+    if bag {
         files.push(ExportFile::Bag {
             name: format!("{stem}_bag"),
             topic: topic.to_owned(),
@@ -125,6 +108,62 @@ pub(crate) fn arm(
         },
         files,
     })
+}
+
+/// The points with the last one exactly at rest: joint_trajectory_controller holds the last
+/// point, and refuses one that still moves (`allow_nonzero_velocity_at_trajectory_end`). The
+/// motion check has refused a last sample faster than rest already; the pre-solve's last
+/// sample carries the one-sided braking acceleration of its final interval.
+fn at_rest_at_the_end(points: &[JointTrajectoryPoint]) -> Vec<JointTrajectoryPoint> {
+    let mut points = points.to_vec();
+    if let Some(last) = points.last_mut() {
+        last.velocities.iter_mut().for_each(|v| *v = 0.0);
+        last.accelerations.iter_mut().for_each(|a| *a = 0.0);
+    }
+    points
+}
+
+/// The comment marks: a gripper action's note, then `waypoint K` right before its point.
+fn marks(arm: &ArmProgram) -> Vec<(usize, String)> {
+    let grips = arm
+        .gripper_actions
+        .iter()
+        .map(|(k, e)| (*k, crate::job::gripper_note(e)));
+    let waypoints = arm
+        .waypoint_samples
+        .iter()
+        .enumerate()
+        .map(|(n, &k)| (k, format!("waypoint {}", n + 1)));
+    grips.chain(waypoints).collect()
+}
+
+/// The move to `q0` as its own goal: one point, at rest, at `approach_s`.
+fn approach_yaml(
+    job: &ExportJob,
+    options: &ExportOptions,
+    stem: &str,
+    topic: &str,
+    names: &[String],
+    q0: &[f64],
+    approach_s: f64,
+) -> Result<String, ExportError> {
+    let zero = vec![0.0; q0.len()];
+    let point = JointTrajectoryPoint {
+        time_from_start: approach_s,
+        positions: q0.to_vec(),
+        velocities: zero.clone(),
+        accelerations: zero,
+    };
+    let mut comments = header::provenance_lines(
+        job,
+        options,
+        "the move to q0: send and wait before the path",
+    );
+    comments.push(format!(
+        "send: ros2 topic pub --once -w 1 {topic} {} \"$(cat {stem}.approach.yaml)\"",
+        ros::JOINT_TRAJECTORY_TYPE
+    ));
+    Ok(ros::joint_trajectory_yaml(&comments, names, &[point], &[])?)
 }
 
 /// How long the approach to `q0` takes: timed from `--from-joints` when given, else for the
@@ -161,6 +200,24 @@ pub(crate) fn base(
     stem: &str,
 ) -> Result<Export, ExportError> {
     let rate = job.provenance.playback_rate;
+    let (frame, map_from_base) = match (options.start_pose, options.ros_distro) {
+        (Some(p), _) => ("map", p),
+        (None, RosDistro::Humble) => {
+            return Err(ExportError::InvalidOption(
+                "Humble's bt_navigator keeps NavigateThroughPoses poses in their frame (base_link poses would move with the robot): give --start-pose x,y,yaw (the Scout's pose in map) or --ros-distro jazzy".into(),
+            ));
+        }
+        (None, _) => ("base_link", [0.0, 0.0, 0.0]),
+    };
+    let to_frame = |p: [f64; 3]| {
+        let [x0, y0, yaw0] = map_from_base;
+        let (s, c) = yaw0.sin_cos();
+        [
+            x0 + c * p[0] - s * p[1],
+            y0 + s * p[0] + c * p[1],
+            crate::job::wrap(yaw0 + p[2]),
+        ]
+    };
     let mut previous = [0.0, 0.0];
     let poses: Vec<[f64; 3]> = base
         .base_from_route
@@ -169,25 +226,35 @@ pub(crate) fn base(
             // Facing the way it arrives, so a skid-steer base does not turn on the spot.
             let yaw = (p[1] - previous[1]).atan2(p[0] - previous[0]);
             previous = *p;
-            [p[0], p[1], yaw]
+            to_frame([p[0], p[1], yaw])
         })
         .collect();
+    let predicted: Vec<[f64; 3]> = base
+        .base_from_predicted
+        .iter()
+        .map(|p| to_frame(*p))
+        .collect();
     let summary = format!(
-        "{} route poses in base_link (robot-relative: bt_navigator anchors them where the robot stands when it accepts the goal), speed limit {} %",
+        "{} route poses in {frame} ({}), speed limit {} %",
         poses.len(),
+        if frame == "map" {
+            "through the start pose given"
+        } else {
+            "robot-relative: bt_navigator anchors them where the robot stands when it accepts the goal"
+        },
         fixed(100.0 * rate, 1)
     );
     let mut comments = header::provenance_lines(job, options, &summary);
     comments.push(format!(
         "send: ros2 action send_goal /navigate_through_poses nav2_msgs/action/NavigateThroughPoses \"$(cat {stem}.yaml)\""
     ));
-    let goal = ros::navigate_through_poses_yaml(&comments, &poses, options.ros_distro)?;
+    let goal = ros::navigate_through_poses_yaml_in(&comments, &poses, options.ros_distro, frame)?;
     let speed_comments =
         header::provenance_lines(job, options, "publish on /speed_limit before the goal");
     let speed = ros::speed_limit_yaml(&speed_comments, 100.0 * rate)?;
     let path_comments =
         header::provenance_lines(job, options, "the predicted tracked path, for RViz");
-    let path = ros::path_yaml(&path_comments, &base.base_from_predicted)?;
+    let path = ros::path_yaml_in(&path_comments, &predicted, frame)?;
     let files = vec![
         ExportFile::Text {
             name: format!("{stem}.yaml"),

@@ -9,13 +9,21 @@ use crate::number::{ascii, fixed, list};
 use crate::resample::aligned_setpoints;
 use crate::{
     ArmProgram, Export, ExportError, ExportFile, ExportFormat, ExportJob, ExportOptions,
-    ExportSummary, Style, check_steps, header, peak_joint, poses,
+    ExportSummary, Style, check_positions, check_steps, header, peak_joint, poses,
 };
 
 /// `servoj` look-ahead time, s (the UR range is 0.03–0.2).
 const LOOKAHEAD_S: f64 = 0.1;
 /// `servoj` gain (the UR range is 100–2000).
 const GAIN: u32 = 300;
+/// The longest program written, motion lines: the UR controller loads one file, and the
+/// export notes advise staying near 10⁴ lines (past that, the waypoints style or ROS).
+const MAX_LINES: usize = 20_000;
+/// Periods a `servoj` target is repeated before a gripper note and before `stopj`: the
+/// look-ahead filter trails the setpoints by `LOOKAHEAD_S`, so the arm arrives only then.
+fn settle_periods(period_s: f64) -> usize {
+    ((LOOKAHEAD_S + 0.02) / period_s).ceil() as usize
+}
 /// The move to `q0` runs at this fraction of ρ·v_max: the robot may start anywhere.
 const Q0_SPEED_FRACTION: f64 = 0.25;
 
@@ -46,23 +54,73 @@ pub(crate) fn export(
 ) -> Result<Export, ExportError> {
     let id = program_id(&job.provenance.episode);
     let rate = job.provenance.playback_rate;
-    let min_speed = arm
-        .limits
-        .iter()
-        .map(|l| l.velocity)
-        .fold(f64::INFINITY, f64::min);
-    let mut body = Vec::new();
     let (motion_lines, points) = match options.style {
         Style::Dense => dense(arm, options, rate)?,
-        Style::Waypoints => waypoints(arm, options, rate, min_speed),
+        Style::Waypoints => waypoints(arm, options, rate)?,
     };
+    if motion_lines.len() > MAX_LINES {
+        return Err(ExportError::TooLong {
+            lines: motion_lines.len(),
+            max: MAX_LINES,
+            hint: "export --style waypoints, or ros2 for the UR ROS driver",
+        });
+    }
+    let mut body = preamble(job, arm, options, points);
+    body.extend(motion_lines);
+    body.push(format!("textmsg(\"orcestra: {} done\")", quoted_name(job)));
+    let mut text = format!("def {id}():\n");
+    for line in &body {
+        text.push_str("  ");
+        text.push_str(line);
+        text.push('\n');
+    }
+    text.push_str("end\n");
+    let pendant = format!("{text}{id}()\n");
+    Ok(Export {
+        summary: ExportSummary {
+            format: ExportFormat::UrScript,
+            files: vec![format!("{stem}.script"), format!("{stem}_pendant.script")],
+            points,
+            duration_s: arm.trajectory.duration(),
+            peak_joint: peak_joint(&arm.trajectory, &arm.limits, rate),
+        },
+        files: vec![
+            ExportFile::Text {
+                name: format!("{stem}.script"),
+                text,
+            },
+            ExportFile::Text {
+                name: format!("{stem}_pendant.script"),
+                text: pendant,
+            },
+        ],
+    })
+}
+
+/// The episode name for a `textmsg` string.
+fn quoted_name(job: &ExportJob) -> String {
+    ascii(&job.provenance.episode).replace('"', "'")
+}
+
+/// The provenance comments, the TCP, and the slow `movej` to `q0`.
+fn preamble(
+    job: &ExportJob,
+    arm: &ArmProgram,
+    options: &ExportOptions,
+    points: usize,
+) -> Vec<String> {
+    let rate = job.provenance.playback_rate;
     let summary_line = format!(
         "{} motion lines, {} s of validated motion",
         points,
         fixed(arm.trajectory.duration(), 3)
     );
-    for line in header::provenance_lines(job, options, &summary_line) {
-        body.push(format!("# {line}"));
+    let mut body: Vec<String> = header::provenance_lines(job, options, &summary_line)
+        .into_iter()
+        .map(|l| format!("# {l}"))
+        .collect();
+    if options.style == Style::Waypoints {
+        body.push("# WAYPOINTS STYLE: movej runs joint-space moves between the taught waypoints; only the waypoints are the validated path, the moves between them were not swept for collisions".into());
     }
     body.push(
         "# joints: URDF order shoulder_pan..wrist_3, rad, the controller's own sign and zero"
@@ -81,11 +139,10 @@ pub(crate) fn export(
     body.push("set_tcp(p[0.000000, 0.000000, 0.000000, 0.000000, 0.000000, 0.000000])".into());
     body.push(format!(
         "textmsg(\"orcestra: {}, move to q0\")",
-        ascii(&job.provenance.episode).replace('"', "'")
+        quoted_name(job)
     ));
-    let v0 = Q0_SPEED_FRACTION * rate * min_speed;
-    let q0_comment = waypoint_comment(arm, 0);
-    if let Some(c) = q0_comment {
+    let v0 = Q0_SPEED_FRACTION * rate * min_speed(arm);
+    if let Some(c) = waypoint_comment(arm, 0) {
         body.push(c);
     }
     body.push(format!(
@@ -94,39 +151,15 @@ pub(crate) fn export(
         fixed(2.0 * v0, 4),
         fixed(v0, 4)
     ));
-    body.extend(motion_lines);
-    body.push(format!(
-        "textmsg(\"orcestra: {} done\")",
-        ascii(&job.provenance.episode).replace('"', "'")
-    ));
-    let mut text = format!("def {id}():\n");
-    for line in &body {
-        text.push_str("  ");
-        text.push_str(line);
-        text.push('\n');
-    }
-    text.push_str("end\n");
-    let pendant = format!("{text}{id}()\n");
-    let duration = arm.trajectory.duration();
-    Ok(Export {
-        summary: ExportSummary {
-            format: ExportFormat::UrScript,
-            files: vec![format!("{stem}.script"), format!("{stem}_pendant.script")],
-            points,
-            duration_s: duration,
-            peak_joint: peak_joint(&arm.trajectory, &arm.limits, rate),
-        },
-        files: vec![
-            ExportFile::Text {
-                name: format!("{stem}.script"),
-                text,
-            },
-            ExportFile::Text {
-                name: format!("{stem}_pendant.script"),
-                text: pendant,
-            },
-        ],
-    })
+    body
+}
+
+/// The slowest joint's velocity limit, rad/s.
+fn min_speed(arm: &ArmProgram) -> f64 {
+    arm.limits
+        .iter()
+        .map(|l| l.velocity)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The comment before sample `sample`'s motion line when it is a taught waypoint.
@@ -157,43 +190,54 @@ fn dense(
     let period = options.ur_series.period_s();
     let setpoints = aligned_setpoints(&arm.trajectory, &arm.exact_samples(), period);
     let positions: Vec<Vec<f64>> = setpoints.iter().map(|s| s.positions.clone()).collect();
+    check_positions(&arm.joint_names, &positions, &arm.limits, period)?;
     check_steps(&arm.joint_names, &positions, &arm.limits, rate, period)?;
+    let servo = |q: &[f64]| {
+        format!(
+            "servoj([{}], 0, 0, {}, {}, {GAIN})",
+            list(q, 6),
+            fixed(period, 3),
+            fixed(LOOKAHEAD_S, 2)
+        )
+    };
+    // Held targets let the look-ahead filter catch up before a gripper action or the stop.
+    let settle = |lines: &mut Vec<String>, q: &[f64]| {
+        lines.extend(std::iter::repeat_n(servo(q), settle_periods(period)));
+    };
     let mut lines = Vec::with_capacity(setpoints.len() + 8);
     for s in setpoints.iter().skip(1) {
         if let Some(c) = s.sample.and_then(|k| waypoint_comment(arm, k)) {
             lines.push(c);
         }
-        lines.push(format!(
-            "servoj([{}], 0, 0, {}, {}, {GAIN})",
-            list(&s.positions, 6),
-            fixed(period, 3),
-            fixed(LOOKAHEAD_S, 2)
-        ));
-        // The stream holds still through the dwell that follows.
-        if let Some(k) = s.sample {
-            lines.extend(arm.gripper_notes(k).into_iter().map(|n| format!("# {n}")));
+        lines.push(servo(&s.positions));
+        let notes = s.sample.map(|k| arm.gripper_notes(k)).unwrap_or_default();
+        if !notes.is_empty() {
+            settle(&mut lines, &s.positions);
+            lines.extend(notes.into_iter().map(|n| format!("# {n}")));
         }
     }
-    let min_speed = arm
-        .limits
-        .iter()
-        .map(|l| l.velocity)
-        .fold(f64::INFINITY, f64::min);
-    lines.push(format!("stopj({})", fixed(2.0 * rate * min_speed, 4)));
-    let n = setpoints.len().saturating_sub(1);
-    Ok((lines, n + 1))
+    if let Some(last) = setpoints.last() {
+        settle(&mut lines, &last.positions);
+    }
+    lines.push(format!("stopj({})", fixed(2.0 * rate * min_speed(arm), 4)));
+    Ok((lines, setpoints.len()))
 }
 
 /// `movej` to each taught waypoint with blend radii that cannot overlap, exact at the first
-/// and the last.
+/// and the last and at every gripper action. Refused for a plan with gripper actions: its
+/// planned moves between the grasp steps would be replaced by straight joint moves.
 fn waypoints(
     arm: &ArmProgram,
     options: &ExportOptions,
     rate: f64,
-    min_speed: f64,
-) -> (Vec<String>, usize) {
-    let v = rate * min_speed;
-    let a = 2.0 * rate * rate * min_speed;
+) -> Result<(Vec<String>, usize), ExportError> {
+    if !arm.gripper_actions.is_empty() {
+        return Err(ExportError::InvalidOption(
+            "--style waypoints would replace the planned moves between the grasp steps by unswept joint moves: export the dense style".into(),
+        ));
+    }
+    let v = rate * min_speed(arm);
+    let a = 2.0 * rate * rate * min_speed(arm);
     let q_of = |k: usize| &arm.trajectory.points[k].positions;
     let mut tcp = vec![arm.tool0.fk(arm.q0()).translation.vector];
     tcp.extend(
@@ -205,8 +249,7 @@ fn waypoints(
     let mut lines = Vec::new();
     for (i, &k) in arm.waypoint_samples.iter().enumerate() {
         // tcp[i] is the previous point, tcp[i + 1] this one, tcp[i + 2] the next.
-        let grips = arm.gripper_notes(k);
-        let r = if i == 0 || i + 1 == n || !grips.is_empty() {
+        let r = if i == 0 || i + 1 == n {
             0.0
         } else {
             let before = (tcp[i + 1] - tcp[i]).norm();
@@ -223,12 +266,6 @@ fn waypoints(
             fixed(v, 4),
             fixed(r, 4)
         ));
-        for note in grips {
-            lines.push(format!("# {note}"));
-        }
-        if let Some((_, e)) = arm.gripper_actions.iter().find(|(s, _)| *s == k) {
-            lines.push(format!("sleep({})", fixed(e.dwell_s, 2)));
-        }
     }
-    (lines, n + 1)
+    Ok((lines, n + 1))
 }

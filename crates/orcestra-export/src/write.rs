@@ -46,6 +46,9 @@ pub fn write_export(dir: &Path, export: &Export) -> Result<Vec<PathBuf>, ExportE
             written.push(path);
         }
     }
+    // The main file (first) last: a controller that picks up the main file finds its
+    // companions (a KRL .dat, a pendant variant) already in place.
+    staged.reverse();
     for (i, (tmp, path)) in staged.iter().enumerate() {
         if let Err(source) = std::fs::rename(tmp, path) {
             unstage(&staged[i..]);

@@ -199,10 +199,11 @@ fn krl_pair_names_points_in_degrees_and_lands_on_the_waypoints() {
         !motions.last().unwrap().contains("C_PTP"),
         "an exact last point"
     );
+    // Taught waypoints are exact stops, every point between them is approximated.
     assert!(
         motions[1..motions.len() - 1]
             .iter()
-            .all(|m| m.contains(" C_PTP"))
+            .all(|m| m.contains(" C_PTP") != m.contains("taught waypoint"))
     );
     for m in &motions[1..] {
         let name = m.split_whitespace().nth(1).unwrap();

@@ -41,25 +41,17 @@ fn a_ur3_relocation_marks_its_grasp_and_release_in_the_servo_stream_and_the_wayp
         for (a, b) in q.iter().zip(&arm.trajectory.points[*k].positions) {
             assert!((a - b).abs() < 1e-6, "{l}");
         }
+        // Held for longer than servoj's 0.1 s look-ahead before the gripper acts.
+        assert!(
+            lines[i - 16..i].iter().all(|m| *m == l),
+            "the target is held before the note"
+        );
     }
+    // The waypoints style would drop the planned moves between the grasp steps: refused.
     let mut waypoints = ExportOptions::new(ExportFormat::UrScript);
     waypoints.style = Style::Waypoints;
-    waypoints.blend_radius_m = 0.05;
-    let e = export(&job, &waypoints, "relocation").unwrap();
-    let script = text(&e, "relocation.script");
-    let lines: Vec<&str> = script.lines().collect();
-    for i in (0..lines.len()).filter(|&i| lines[i].contains("# gripper:")) {
-        assert!(
-            lines[i - 1].trim().starts_with("movej(") && lines[i - 1].ends_with("r=0.0000)"),
-            "{}",
-            lines[i - 1]
-        );
-        assert!(
-            lines[i + 1].trim().starts_with("sleep("),
-            "{}",
-            lines[i + 1]
-        );
-    }
+    let err = export(&job, &waypoints, "relocation").unwrap_err();
+    assert!(err.to_string().contains("dense"), "{err}");
     let ros = export(&job, &ExportOptions::new(ExportFormat::Ros2), "relocation").unwrap();
     assert_eq!(
         text(&ros, "relocation.yaml").matches("# gripper:").count(),

@@ -28,8 +28,8 @@ fn the_g1_reach_exports_as_an_arm_sdk_stream_that_ramps_its_weight() {
         (topic.as_str(), type_name.as_str()),
         ("/arm_sdk", "unitree_hg/msg/LowCmd")
     );
-    // 50 Hz over the reach plus a one-second ramp at each end.
-    let expected = ((h.trajectory.duration() + 2.0) / 0.02).round() as usize;
+    // 50 Hz over the reach plus a five-second weight ramp at each end (0.2 per second).
+    let expected = ((h.trajectory.duration() + 10.0) / 0.02).round() as usize;
     assert!(
         messages.len().abs_diff(expected) <= 3,
         "{} vs {expected}",

@@ -35,12 +35,17 @@ impl Operator {
         };
         // The button is the operator's confirmation of this validated replay.
         let confirmed = pipeline.confirm(validated);
-        // The provenance hashes the episode as saved.
-        let bytes = orcestra_plan::io::to_json_string(&episode)
-            .map_err(|e| {
-                OperatorError::Export(orcestra_export::ExportError::InvalidOption(e.to_string()))
-            })?
-            .into_bytes();
+        // The provenance hashes the episode file it was loaded from; an episode not saved
+        // yet, its document as it would be saved.
+        let bytes = match (&self.loaded_episode, &self.loaded_episode_bytes) {
+            (Some(loaded), Some(bytes)) if *loaded == episode => bytes.clone(),
+            _ => orcestra_plan::io::to_json_string(&episode)
+                .map_err(|e| OperatorError::ExportRejected {
+                    robot: robot.id.clone(),
+                    reasons: format!("the episode cannot be written as JSON: {e}"),
+                })?
+                .into_bytes(),
+        };
         let job = ExportJob::from_confirmed(&confirmed, &episode, &bytes, &robot.world_from_base)
             .map_err(OperatorError::Export)?;
         let stem = path

@@ -113,6 +113,8 @@ pub struct Operator {
     pub(crate) animation: HashMap<String, RobotState>,
     pub(crate) last_episode: Option<Episode>,
     pub(crate) loaded_episode: Option<Episode>,
+    /// The loaded episode's file bytes (an export's provenance hashes the file).
+    pub(crate) loaded_episode_bytes: Option<Vec<u8>>,
     /// The episode the running plan records, kept as `last_episode` once the twin has
     /// executed it to the end.
     pub(crate) pending_episode: Option<Episode>,
@@ -156,6 +158,7 @@ impl Operator {
             animation: HashMap::new(),
             last_episode: None,
             loaded_episode: None,
+            loaded_episode_bytes: None,
             pending_episode: None,
             executions_done: 0,
             last_execution: None,

@@ -419,6 +419,8 @@ impl Operator {
             path: path.to_path_buf(),
             source: Box::new(source),
         })?;
+        // What was just loaded, for an export's provenance (the file may change later).
+        self.loaded_episode_bytes = std::fs::read(path).ok();
         self.say(
             Level::Info,
             format!(

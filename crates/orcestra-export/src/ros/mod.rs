@@ -27,7 +27,8 @@ pub use cdr::joint_trajectory_cdr;
 pub use error::RosError;
 pub use msgdefs::{JOINT_TRAJECTORY_MSG, JOINT_TRAJECTORY_TYPE, LOW_CMD_MSG, LOW_CMD_TYPE};
 pub use nav2::{
-    RosDistro, navigate_through_poses_yaml, path_yaml, speed_limit_yaml, yaw_quaternion,
+    RosDistro, navigate_through_poses_yaml, navigate_through_poses_yaml_in, path_yaml,
+    path_yaml_in, speed_limit_yaml, yaw_quaternion,
 };
 pub use num::{format_float, split_time};
 pub use unitree::{

@@ -1,9 +1,12 @@
 //! Nav2 goals and messages for the Scout, as YAML: `nav2_msgs/action/NavigateThroughPoses`
 //! (goal), `nav2_msgs/msg/SpeedLimit`, `nav_msgs/msg/Path`.
 //!
-//! The poses are robot-relative (the episode's record-time base frame), so they are written
-//! in `base_link` with stamp 0: bt_navigator transforms every pose of a NavigateThroughPoses
-//! goal into the global frame when it accepts the goal.
+//! The poses are robot-relative (the episode's record-time base frame). Jazzy's and later
+//! bt_navigators transform every pose of a NavigateThroughPoses goal into the global frame
+//! when they accept it, so the poses go in `base_link` with stamp 0; Humble's puts the poses
+//! on the blackboard as they are (the planner would re-anchor them to the moving robot at
+//! every replan), so for Humble the caller transforms them into `map` with the start pose
+//! the operator gives ([`navigate_through_poses_yaml_in`]).
 
 use std::f64::consts::{PI, TAU};
 use std::fmt::Write as _;
@@ -16,10 +19,11 @@ use super::yaml::HEADER_STAMP_ZERO;
 /// The ROS 2 distribution a goal is for (the NavigateThroughPoses goal differs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum RosDistro {
-    /// Humble: `geometry_msgs/PoseStamped[] poses`.
-    #[default]
+    /// Humble: `geometry_msgs/PoseStamped[] poses`, kept in their frame (give `map` poses).
     Humble,
-    /// Jazzy: `geometry_msgs/PoseStamped[] poses`.
+    /// Jazzy: `geometry_msgs/PoseStamped[] poses`, transformed into the global frame on
+    /// acceptance.
+    #[default]
     Jazzy,
     /// Rolling: `nav2_msgs/PoseStampedArray poses`.
     Rolling,
@@ -39,8 +43,10 @@ impl FromStr for RosDistro {
     }
 }
 
-/// The header of every Scout pose: stamp 0, frame `base_link`.
-const BASE_LINK_HEADER: &str = "{stamp: {sec: 0, nanosec: 0}, frame_id: base_link}";
+/// The header of a Scout pose: stamp 0, frame `frame`.
+fn header(frame: &str) -> String {
+    format!("{{stamp: {{sec: 0, nanosec: 0}}, frame_id: {frame}}}")
+}
 
 /// A `nav2_msgs/action/NavigateThroughPoses` goal: `base_from_poses` (`[x, y, yaw]`, m and
 /// rad, in `base_link`) as PoseStamped in `base_link`, stamp 0, orientation the unit
@@ -54,6 +60,17 @@ pub fn navigate_through_poses_yaml(
     base_from_poses: &[[f64; 3]],
     distro: RosDistro,
 ) -> Result<String, RosError> {
+    navigate_through_poses_yaml_in(comments, base_from_poses, distro, "base_link")
+}
+
+/// [`navigate_through_poses_yaml`] with the poses in `frame` (`map` for Humble, whose
+/// bt_navigator does not transform them on acceptance).
+pub fn navigate_through_poses_yaml_in(
+    comments: &[String],
+    base_from_poses: &[[f64; 3]],
+    distro: RosDistro,
+    frame: &str,
+) -> Result<String, RosError> {
     if base_from_poses.is_empty() {
         return Err(RosError::NoPoses);
     }
@@ -62,11 +79,11 @@ pub fn navigate_through_poses_yaml(
     match distro {
         RosDistro::Humble | RosDistro::Jazzy => {
             out.push_str("poses:\n");
-            push_pose_list(&mut out, "", base_from_poses)?;
+            push_pose_list(&mut out, "", base_from_poses, frame)?;
         }
         RosDistro::Rolling => {
-            let _ = writeln!(out, "poses:\n  header: {BASE_LINK_HEADER}\n  poses:");
-            push_pose_list(&mut out, "  ", base_from_poses)?;
+            let _ = writeln!(out, "poses:\n  header: {}\n  poses:", header(frame));
+            push_pose_list(&mut out, "  ", base_from_poses, frame)?;
         }
     }
     out.push_str("behavior_tree: ''\n");
@@ -96,14 +113,23 @@ pub fn speed_limit_yaml(comments: &[String], percentage: f64) -> Result<String, 
 ///
 /// Refused: a non-finite coordinate (naming the pose).
 pub fn path_yaml(comments: &[String], poses: &[[f64; 3]]) -> Result<String, RosError> {
+    path_yaml_in(comments, poses, "base_link")
+}
+
+/// [`path_yaml`] with the poses in `frame`.
+pub fn path_yaml_in(
+    comments: &[String],
+    poses: &[[f64; 3]],
+    frame: &str,
+) -> Result<String, RosError> {
     let mut out = String::new();
     comment_lines(&mut out, comments);
-    let _ = writeln!(out, "header: {BASE_LINK_HEADER}");
+    let _ = writeln!(out, "header: {}", header(frame));
     if poses.is_empty() {
         out.push_str("poses: []\n");
     } else {
         out.push_str("poses:\n");
-        push_pose_list(&mut out, "", poses)?;
+        push_pose_list(&mut out, "", poses, frame)?;
     }
     Ok(out)
 }
@@ -120,7 +146,12 @@ pub fn yaw_quaternion(yaw: f64) -> [f64; 4] {
 }
 
 /// `- header: … / pose: …` items at `indent`.
-fn push_pose_list(out: &mut String, indent: &str, poses: &[[f64; 3]]) -> Result<(), RosError> {
+fn push_pose_list(
+    out: &mut String,
+    indent: &str,
+    poses: &[[f64; 3]],
+    frame: &str,
+) -> Result<(), RosError> {
     for (index, pose) in poses.iter().enumerate() {
         for (field, value) in ["x", "y", "yaw"].into_iter().zip(pose) {
             if !value.is_finite() {
@@ -134,7 +165,7 @@ fn push_pose_list(out: &mut String, indent: &str, poses: &[[f64; 3]]) -> Result<
         let [x, y, yaw] = *pose;
         let [qx, qy, qz, qw] = yaw_quaternion(yaw);
         let f = format_float;
-        let _ = writeln!(out, "{indent}- header: {BASE_LINK_HEADER}");
+        let _ = writeln!(out, "{indent}- header: {}", header(frame));
         let _ = writeln!(
             out,
             "{indent}  pose: {{position: {{x: {}, y: {}, z: 0.0}}, orientation: {{x: {}, y: {}, z: {}, w: {}}}}}",
