@@ -87,6 +87,6 @@ fn right_panel(ui: &mut egui::Ui, view: &OperatorView, state: &mut PanelState, o
     ui.text_edit_singleline(&mut state.episode_path);
     let path = state.episode_path.clone();
     ui.horizontal(|ui| sections::episode_buttons(ui, view, &path, out));
-    ui.label("Export for a real controller (validated where the robot stands):");
+    ui.label("Export (validated where the robot stands):");
     sections::export_row(ui, view, state, out);
 }

@@ -404,7 +404,10 @@ pub fn export_row(
         if state.export_format != before {
             state.export_path = with_format_extension(&state.export_path, &state.export_format);
         }
-        ui.text_edit_singleline(&mut state.export_path);
+    });
+    ui.horizontal(|ui| {
+        // Narrow: the side panel keeps its width and the 3D view its share of the window.
+        ui.add(egui::TextEdit::singleline(&mut state.export_path).desired_width(150.0));
         let any = view.loaded_episode.is_some() || view.last_episode.is_some();
         if out.button(ui, any && !view.executing, "Export") {
             out.push(OperatorStep::ExportEpisode {
