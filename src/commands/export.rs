@@ -202,21 +202,7 @@ pub fn export_failure(e: ExportError) -> Failure {
 
 /// A file stem from an episode name (letters, digits and `_`).
 pub fn default_stem(name: &str) -> String {
-    let stem: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if stem.is_empty() {
-        "episode".into()
-    } else {
-        stem
-    }
+    orcestra_export::identifier(name)
 }
 
 fn options(args: &Args) -> Result<ExportOptions, Failure> {

@@ -211,14 +211,7 @@ fn source(
     acc: u32,
     options: &ExportOptions,
 ) -> Vec<String> {
-    let mut l: Vec<String> = [
-        "&ACCESS RVP",
-        "&REL 1",
-        "&PARAM TEMPLATE = C:\\KRC\\Roboter\\Template\\vorgabe",
-        "&PARAM EDITMASK = *",
-    ]
-    .map(String::from)
-    .to_vec();
+    let mut l = file_header();
     l.push(format!("DEF {name}( )"));
     l.push(";FOLD orcestra provenance".into());
     l.extend(provenance.iter().map(|p| format!(";  {p}")));
@@ -300,15 +293,20 @@ fn waypoint_note(arm: &ArmProgram, k: usize) -> Option<String> {
     ))
 }
 
-fn data(arm: &ArmProgram, name: &str, provenance: &[String], kept: &[usize]) -> Vec<String> {
-    let mut l: Vec<String> = [
+/// The header lines a KR C4 editor expects on both files of a module.
+fn file_header() -> Vec<String> {
+    [
         "&ACCESS RVP",
         "&REL 1",
         "&PARAM TEMPLATE = C:\\KRC\\Roboter\\Template\\vorgabe",
         "&PARAM EDITMASK = *",
     ]
     .map(String::from)
-    .to_vec();
+    .to_vec()
+}
+
+fn data(arm: &ArmProgram, name: &str, provenance: &[String], kept: &[usize]) -> Vec<String> {
+    let mut l = file_header();
     l.push(format!("DEFDAT {name}"));
     l.extend(provenance.iter().map(|p| format!(";  {p}")));
     l.push("; axis targets A1..A6 in degrees (URDF joint_1..joint_6, same sign and zero)".into());

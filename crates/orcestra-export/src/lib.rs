@@ -198,3 +198,22 @@ pub(crate) fn peak_joint(
         rate * limits.get(j)?.velocity,
     ))
 }
+
+/// A name controllers and file systems take, from an episode name: `[^A-Za-z0-9_]` → `_`,
+/// a `p` before a leading digit (a URScript program id, a default file stem).
+pub fn identifier(name: &str) -> String {
+    let mut id: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if id.is_empty() || id.starts_with(|c: char| c.is_ascii_digit()) {
+        id.insert(0, 'p');
+    }
+    id
+}

@@ -27,23 +27,9 @@ fn settle_periods(period_s: f64) -> usize {
 /// The move to `q0` runs at this fraction of ρ·v_max: the robot may start anywhere.
 const Q0_SPEED_FRACTION: f64 = 0.25;
 
-/// The URScript program identifier for an episode name: `[^A-Za-z0-9_]` → `_`, a `p` before
-/// a leading digit.
+/// The URScript program identifier for an episode name: [`crate::identifier`].
 pub fn program_id(name: &str) -> String {
-    let mut id: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if id.is_empty() || id.starts_with(|c: char| c.is_ascii_digit()) {
-        id.insert(0, 'p');
-    }
-    id
+    crate::identifier(name)
 }
 
 pub(crate) fn export(
