@@ -1,30 +1,15 @@
 //! The ROS 2 writers: exact YAML text, CDR bytes, rosbag2 folders read back with `mcap`.
 
+mod support;
+
 use std::path::PathBuf;
+use support::{names, point};
 
 use orcestra_export::ros::{
     self, JOINT_TRAJECTORY_MSG, JOINT_TRAJECTORY_TYPE, LOW_CMD_MSG, LOW_CMD_TYPE, LowCmd, MotorCmd,
     RosError,
 };
 use orcestra_plan::JointTrajectoryPoint;
-
-fn names(list: &[&str]) -> Vec<String> {
-    list.iter().map(|s| s.to_string()).collect()
-}
-
-fn point(
-    t: f64,
-    positions: &[f64],
-    velocities: &[f64],
-    accelerations: &[f64],
-) -> JointTrajectoryPoint {
-    JointTrajectoryPoint {
-        time_from_start: t,
-        positions: positions.to_vec(),
-        velocities: velocities.to_vec(),
-        accelerations: accelerations.to_vec(),
-    }
-}
 
 fn three_points() -> Vec<JointTrajectoryPoint> {
     let half_pi = std::f64::consts::FRAC_PI_2;

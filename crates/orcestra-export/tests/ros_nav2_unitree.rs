@@ -1,26 +1,11 @@
 //! The ROS 2 writers for the Scout and the G1: Nav2 goals per distro, SpeedLimit and Path,
 //! the `arm_sdk` LowCmd stream.
 
+mod support;
+
 use orcestra_export::ros::{self, MotorCmd, RosDistro, RosError};
-use orcestra_plan::{JointTrajectory, JointTrajectoryPoint};
-
-fn names(list: &[&str]) -> Vec<String> {
-    list.iter().map(|s| (*s).to_owned()).collect()
-}
-
-fn point(
-    t: f64,
-    positions: &[f64],
-    velocities: &[f64],
-    accelerations: &[f64],
-) -> JointTrajectoryPoint {
-    JointTrajectoryPoint {
-        time_from_start: t,
-        positions: positions.to_vec(),
-        velocities: velocities.to_vec(),
-        accelerations: accelerations.to_vec(),
-    }
-}
+use orcestra_plan::JointTrajectory;
+use support::{names, point};
 
 #[test]
 fn navigate_through_poses_per_distro() {

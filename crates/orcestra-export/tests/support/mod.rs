@@ -108,3 +108,23 @@ pub fn relocation_job(command: &str) -> ExportJob {
     let confirmed = pipeline.confirm(validated);
     ExportJob::from_confirmed(&confirmed, &episode, &bytes, &robot.world_from_base).unwrap()
 }
+
+/// Owned strings.
+pub fn names(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| (*s).to_owned()).collect()
+}
+
+/// A trajectory point.
+pub fn point(
+    t: f64,
+    positions: &[f64],
+    velocities: &[f64],
+    accelerations: &[f64],
+) -> orcestra_plan::JointTrajectoryPoint {
+    orcestra_plan::JointTrajectoryPoint {
+        time_from_start: t,
+        positions: positions.to_vec(),
+        velocities: velocities.to_vec(),
+        accelerations: accelerations.to_vec(),
+    }
+}
