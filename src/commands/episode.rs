@@ -45,7 +45,7 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             let episode: Episode = orcestra_plan::io::load(file).input()?;
             check_episode(&episode).task()?;
             let scene = load_scene(scene.as_ref())?;
-            match replay_validation(scene, &episode)? {
+            match replay_validation(scene, &episode)?.1 {
                 Validation::Valid(_) => {
                     println!(
                         "{}: ok (the replay validates where `{}` stands)",
@@ -73,13 +73,27 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             let episode: Episode = orcestra_plan::io::load(file).input()?;
             show(&episode);
             let scene = load_scene(scene.as_ref())?;
-            match replay_validation(scene.clone(), &episode) {
-                Ok(Validation::Valid(v)) => {
+            match replay_validation(scene, &episode) {
+                Ok((mut pipeline, Validation::Valid(v))) => {
                     show_replay(v.preview());
                     let bytes = std::fs::read(file).input()?;
-                    show_exports(scene, &episode, &bytes)?;
+                    // Shown, not run: the exports of this validated replay.
+                    let world_from_base = pipeline
+                        .scene()
+                        .robot(&episode.robot_id)
+                        .map(|r| r.world_from_base)
+                        .unwrap_or_default();
+                    let confirmed = pipeline.confirm(v);
+                    let job = orcestra_export::ExportJob::from_confirmed(
+                        &confirmed,
+                        &episode,
+                        &bytes,
+                        &world_from_base,
+                    )
+                    .map_err(super::export::export_failure)?;
+                    show_exports(&job, &episode);
                 }
-                Ok(Validation::Invalid(r)) => {
+                Ok((_, Validation::Invalid(r))) => {
                     let reasons: Vec<String> =
                         r.report().reasons().map(ToString::to_string).collect();
                     println!(
@@ -94,11 +108,13 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
     }
 }
 
-/// The episode's replay validated where its robot stands in `scene` (nothing moves).
-fn replay_validation(scene: Scene, episode: &Episode) -> Result<Validation, Failure> {
+/// The episode's replay validated where its robot stands in `scene` (nothing moves), with
+/// the pipeline session that validated it.
+fn replay_validation(scene: Scene, episode: &Episode) -> Result<(Pipeline, Validation), Failure> {
     let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).input()?;
     let proposal = pipeline.propose_episode(episode, None).task()?;
-    Ok(pipeline.validate(proposal))
+    let validation = pipeline.validate(proposal);
+    Ok((pipeline, validation))
 }
 
 /// What a replay from where the robot stands runs.
@@ -190,14 +206,11 @@ fn show(e: &Episode) {
 
 /// What each export that fits the robot would contain: files, points, duration and the
 /// fastest joint against its limit.
-fn show_exports(scene: Scene, episode: &Episode, bytes: &[u8]) -> Result<(), Failure> {
-    let Ok(job) = super::export::confirmed_job(scene, episode, bytes, None)? else {
-        return Ok(());
-    };
+fn show_exports(job: &orcestra_export::ExportJob, episode: &Episode) {
     let stem = super::export::default_stem(&episode.name);
     for format in orcestra_export::formats_for(&job.program) {
         let options = orcestra_export::ExportOptions::new(format);
-        match orcestra_export::export(&job, &options, &stem) {
+        match orcestra_export::export(job, &options, &stem) {
             Ok(export) => {
                 let s = &export.summary;
                 let peak =
@@ -217,5 +230,4 @@ fn show_exports(scene: Scene, episode: &Episode, bytes: &[u8]) -> Result<(), Fai
             Err(e) => println!("export     {:<8} REFUSED: {e}", format.name()),
         }
     }
-    Ok(())
 }

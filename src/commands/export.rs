@@ -8,7 +8,7 @@ use orcestra_export::ros::RosDistro;
 use orcestra_export::{
     ExportError, ExportFormat, ExportJob, ExportOptions, KukaNames, Style, UrSeries,
 };
-use orcestra_pipeline::{Pipeline, PipelineOptions, Placement, Validation, place_robot};
+use orcestra_pipeline::{Placement, place_robot};
 use orcestra_plan::{Episode, RejectionReason, Scene, ValidationReport};
 
 use super::teach::load_scene;
@@ -73,22 +73,14 @@ pub fn run(args: &Args) -> Result<Outcome, Failure> {
             return Ok(Outcome::Rejected);
         }
     };
-    let stem = match &args.out {
-        Some(out) => out
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .filter(|s| !s.is_empty())
-            .ok_or_else(|| bad_input(format!("--out {} names no file", out.display())))?
-            .to_owned(),
-        None => default_stem(&episode.name),
+    let (stem, dir) = match &args.out {
+        Some(out) => orcestra_export::stem_and_dir(out)
+            .ok_or_else(|| bad_input(format!("--out {} names no file", out.display())))?,
+        None => (default_stem(&episode.name), PathBuf::from(".")),
     };
     let export = orcestra_export::export(&job, &options, &stem).map_err(export_failure)?;
     match &args.out {
-        Some(out) => {
-            let dir = match out.parent() {
-                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-                _ => PathBuf::from("."),
-            };
+        Some(_) => {
             let written = orcestra_export::write_export(&dir, &export).map_err(export_failure)?;
             for path in written {
                 eprintln!("wrote {}", path.display());
@@ -150,25 +142,12 @@ pub fn confirmed_job(
     episode: &Episode,
     bytes: &[u8],
     placement: Option<Placement>,
-) -> Result<Result<ExportJob, ValidationReport>, Failure> {
+) -> Result<Result<ExportJob, Box<ValidationReport>>, Failure> {
     if let Some(p) = placement {
         place_robot(&mut scene, &episode.robot_id, p).input()?;
     }
-    let world_from_base = scene
-        .robot(&episode.robot_id)
-        .map(|r| r.world_from_base)
-        .ok_or_else(|| bad_input(format!("the scene has no robot `{}`", episode.robot_id)))?;
-    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).input()?;
-    let proposal = pipeline.propose_episode(episode, None).input()?;
-    let validated = match pipeline.validate(proposal) {
-        Validation::Valid(v) => v,
-        Validation::Invalid(r) => return Ok(Err(r.report().clone())),
-    };
-    // The command is the operator's confirmation: what is exported is this validated preview.
-    let confirmed = pipeline.confirm(validated);
-    ExportJob::from_confirmed(&confirmed, episode, bytes, &world_from_base)
-        .map(Ok)
-        .map_err(export_failure)
+    // The command is the operator's confirmation: what is exported is the validated preview.
+    orcestra_export::confirm_episode(scene, episode, bytes, None).map_err(export_failure)
 }
 
 fn print_rejection(file: &Path, episode: &Episode, report: &ValidationReport) {
@@ -191,7 +170,8 @@ pub fn export_failure(e: ExportError) -> Failure {
         ExportError::FormatDoesNotFit { .. }
         | ExportError::InvalidOption(_)
         | ExportError::IllegalName { .. }
-        | ExportError::Write { .. } => 2,
+        | ExportError::Write { .. }
+        | ExportError::Pipeline(_) => 2,
         _ => 1,
     };
     Failure {

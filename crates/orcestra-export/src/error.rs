@@ -99,6 +99,10 @@ pub enum ExportError {
         /// What is wrong with it.
         why: &'static str,
     },
+    /// The episode cannot be proposed where it should run (no such robot, another model,
+    /// an unusable scene).
+    #[error("cannot validate the episode")]
+    Pipeline(#[from] orcestra_pipeline::PipelineError),
     /// The robot model's kinematics could not be built.
     #[error("robot model: {0}")]
     Kinematics(#[from] orcestra_kinematics::KinematicsError),

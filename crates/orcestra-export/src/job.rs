@@ -3,6 +3,7 @@
 
 use nalgebra::Isometry3;
 use orcestra_kinematics::Chain;
+use orcestra_kinematics::mobile::wrap_angle;
 use orcestra_pipeline::{Confirmed, Preview};
 use orcestra_plan::{Episode, JointTrajectory, RobotModel, yaw_of};
 use orcestra_robot_model::{JointLimits, RobotDescription, catalogue};
@@ -226,17 +227,48 @@ impl ExportJob {
     }
 }
 
-/// The embedded description of a built-in model; custom URDFs have no controller facts.
-fn builtin(model: &RobotModel) -> Result<RobotDescription, ExportError> {
-    match catalogue::builtin_description(model) {
-        Some(Ok(d)) => Ok(d),
-        Some(Err(e)) => Err(ExportError::Kinematics(e.into())),
-        None => Err(ExportError::FormatDoesNotFit {
+/// Validates `episode`'s replay on robot `robot_id` (default: the episode's) where it stands
+/// in `scene`, on a pipeline session of its own, and confirms it for export: calling this is
+/// the operator's confirmation (nothing moves). The export job of the confirmed preview, or
+/// the validation report when the replay is rejected there.
+pub fn confirm_episode(
+    scene: orcestra_plan::Scene,
+    episode: &Episode,
+    episode_bytes: &[u8],
+    robot_id: Option<&str>,
+) -> Result<Result<ExportJob, Box<orcestra_plan::ValidationReport>>, ExportError> {
+    let robot_id = robot_id.unwrap_or(&episode.robot_id);
+    let mut pipeline =
+        orcestra_pipeline::Pipeline::new(scene, orcestra_pipeline::PipelineOptions::default())?;
+    // Where validation stands the robot (a base on its wheels).
+    let world_from_base = pipeline
+        .scene()
+        .robot(robot_id)
+        .map(|r| r.world_from_base)
+        .ok_or_else(|| orcestra_pipeline::PipelineError::NotInScene(robot_id.to_owned()))?;
+    let proposal = pipeline.propose_episode(episode, Some(robot_id))?;
+    let validated = match pipeline.validate(proposal) {
+        orcestra_pipeline::Validation::Valid(v) => v,
+        orcestra_pipeline::Validation::Invalid(r) => return Ok(Err(Box::new(r.report().clone()))),
+    };
+    let confirmed = pipeline.confirm(validated);
+    ExportJob::from_confirmed(&confirmed, episode, episode_bytes, &world_from_base).map(Ok)
+}
+
+/// The shared registry's description of a built-in model (loaded once per process); custom
+/// URDFs have no controller facts.
+fn builtin(model: &RobotModel) -> Result<std::sync::Arc<RobotDescription>, ExportError> {
+    if catalogue::model_info(model).is_none() {
+        return Err(ExportError::FormatDoesNotFit {
             format: "any",
             model: model.to_string(),
             fits: "none (only the built-in catalogue models have controller facts)".into(),
-        }),
+        });
     }
+    orcestra_robot_model::ModelRegistry::shared()
+        .get(model, None)
+        .map(|loaded| loaded.description.clone())
+        .map_err(|e| ExportError::Kinematics(e.into()))
 }
 
 /// The catalogue limits of the named joints.
@@ -368,22 +400,11 @@ fn base_program(
             .iter()
             .map(|p| {
                 let [x, y] = to_base(p[0], p[1]);
-                [x, y, wrap(p[2] - yaw0)]
+                [x, y, wrap_angle(p[2] - yaw0)]
             })
             .collect(),
         max_linear_speed: route.max_linear_speed,
         max_angular_speed: route.max_angular_speed,
         duration_s,
     }
-}
-
-/// An angle in (−π, π].
-pub(crate) fn wrap(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
-    if a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    } else if a <= -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
 }

@@ -27,12 +27,14 @@ mod write;
 
 pub use check::{check_motion, check_positions, check_steps};
 pub use error::ExportError;
-pub use job::{ArmProgram, BaseProgram, ExportJob, HumanoidProgram, Program, Provenance};
+pub use job::{
+    ArmProgram, BaseProgram, ExportJob, HumanoidProgram, Program, Provenance, confirm_episode,
+};
 pub use krl::{KRL_NAME_MAX, check_krl_name};
 pub use options::{ExportFormat, ExportOptions, KukaNames, Style, UrSeries};
 pub use orcestra_plot::{Plot, PlotError, PlotFormat};
 pub use plot::{plot_input, plot_job};
-pub use write::write_export;
+pub use write::{stem_and_dir, write_export};
 
 /// One file (or rosbag2 folder) of an export, by name relative to the output folder.
 #[derive(Debug, Clone, PartialEq)]
@@ -94,65 +96,59 @@ pub struct Export {
 }
 
 /// Exports `job` in `options.format` with file names from `stem` (the output file's stem,
-/// e.g. `ur3_pick_and_place`). Refuses a format that does not fit the robot and a motion
-/// the controller would refuse.
+/// e.g. `ur3_pick_and_place`). Refuses a format that does not fit the robot
+/// ([`formats_for`]) and a motion the controller would refuse ([`check_motion`]).
 pub fn export(job: &ExportJob, options: &ExportOptions, stem: &str) -> Result<Export, ExportError> {
     options.check()?;
+    let format = options.format;
+    if !formats_for(&job.program).contains(&format) {
+        return Err(does_not_fit(job, format));
+    }
     let rate = job.provenance.playback_rate;
-    match (&job.program, options.format) {
-        (Program::Arm(arm), ExportFormat::UrScript)
-            if arm.model == orcestra_plan::RobotModel::Ur3 =>
-        {
-            check_motion(&arm.trajectory, &arm.limits, rate)?;
-            urscript::export(job, arm, options, stem)
-        }
-        (Program::Arm(arm), ExportFormat::Krl)
-            if arm.model == orcestra_plan::RobotModel::Kr600Fortec =>
-        {
-            check_motion(&arm.trajectory, &arm.limits, rate)?;
-            krl::export(job, arm, options, stem)
-        }
-        (Program::Arm(arm), ExportFormat::Ros2) => {
-            check_motion(&arm.trajectory, &arm.limits, rate)?;
-            ros_export::arm(job, arm, options, stem)
-        }
+    match &job.program {
+        Program::Arm(arm) => check_motion(&arm.trajectory, &arm.limits, rate)?,
+        Program::Humanoid(h) => check_motion(&h.trajectory, &h.limits, rate)?,
+        Program::Base(_) => {}
+    }
+    match (&job.program, format) {
+        (Program::Arm(arm), ExportFormat::UrScript) => urscript::export(job, arm, options, stem),
+        (Program::Arm(arm), ExportFormat::Krl) => krl::export(job, arm, options, stem),
+        (Program::Arm(arm), ExportFormat::Ros2) => ros_export::arm(job, arm, options, stem),
+        (Program::Arm(arm), ExportFormat::Csv) => Ok(csv::joints(
+            job,
+            &arm.trajectory,
+            &arm.limits,
+            Some(&arm.waypoint_samples),
+            options,
+            stem,
+        )),
         (Program::Base(base), ExportFormat::Ros2) => ros_export::base(job, base, options, stem),
+        (Program::Base(base), ExportFormat::Csv) => Ok(csv::base(job, base, options, stem)),
         (Program::Humanoid(h), ExportFormat::Unitree) => {
-            check_motion(&h.trajectory, &h.limits, rate)?;
             ros_export::humanoid(job, h, options, stem)
         }
-        (Program::Arm(arm), ExportFormat::Csv) => {
-            check_motion(&arm.trajectory, &arm.limits, rate)?;
-            Ok(csv::joints(
-                job,
-                &arm.trajectory,
-                &arm.limits,
-                Some(&arm.waypoint_samples),
-                options,
-                stem,
-            ))
-        }
-        (Program::Humanoid(h), ExportFormat::Csv) => {
-            check_motion(&h.trajectory, &h.limits, rate)?;
-            Ok(csv::joints(
-                job,
-                &h.trajectory,
-                &h.limits,
-                None,
-                options,
-                stem,
-            ))
-        }
-        (Program::Base(base), ExportFormat::Csv) => Ok(csv::base(job, base, options, stem)),
-        (program, format) => Err(ExportError::FormatDoesNotFit {
-            format: format.name(),
-            model: job.provenance.model.clone(),
-            fits: formats_for(program)
-                .iter()
-                .map(|f| f.name())
-                .collect::<Vec<_>>()
-                .join(", "),
-        }),
+        (Program::Humanoid(h), ExportFormat::Csv) => Ok(csv::joints(
+            job,
+            &h.trajectory,
+            &h.limits,
+            None,
+            options,
+            stem,
+        )),
+        _ => Err(does_not_fit(job, format)),
+    }
+}
+
+/// The refusal of a format that does not fit the job's robot, with the ones that do.
+fn does_not_fit(job: &ExportJob, format: ExportFormat) -> ExportError {
+    ExportError::FormatDoesNotFit {
+        format: format.name(),
+        model: job.provenance.model.clone(),
+        fits: formats_for(&job.program)
+            .iter()
+            .map(|f| f.name())
+            .collect::<Vec<_>>()
+            .join(", "),
     }
 }
 

@@ -215,7 +215,7 @@ pub(crate) fn base(
         [
             x0 + c * p[0] - s * p[1],
             y0 + s * p[0] + c * p[1],
-            crate::job::wrap(yaw0 + p[2]),
+            orcestra_kinematics::mobile::wrap_angle(yaw0 + p[2]),
         ]
     };
     let mut previous = [0.0, 0.0];

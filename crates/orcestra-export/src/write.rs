@@ -7,6 +7,21 @@ use std::path::{Path, PathBuf};
 
 use crate::{Export, ExportError, ExportFile};
 
+/// The stem (the program's file name without extension) and the folder of an output path
+/// `out`; `None` when it names no file.
+pub fn stem_and_dir(out: &Path) -> Option<(String, PathBuf)> {
+    let stem = out
+        .file_stem()?
+        .to_str()
+        .filter(|s| !s.is_empty())?
+        .to_owned();
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    Some((stem, dir))
+}
+
 /// Writes `export`'s files into `dir` (which must exist); their paths.
 pub fn write_export(dir: &Path, export: &Export) -> Result<Vec<PathBuf>, ExportError> {
     let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();

@@ -166,8 +166,8 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (b[0] - a[0]).hypot(b[1] - a[1])
 }
 
-/// Wraps an angle into (−π, π].
-fn wrap_angle(a: f64) -> f64 {
+/// Wraps an angle into (−π, π] (the one angle wrap of base headings and yaws).
+pub fn wrap_angle(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(2.0 * PI) - PI;
     if w <= -PI { w + 2.0 * PI } else { w }
 }

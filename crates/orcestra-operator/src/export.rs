@@ -2,10 +2,9 @@
 //! robot stands in the operator's scene now — on a pipeline of its own, so the plan on
 //! screen is untouched and nothing moves.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use orcestra_export::{ExportFormat, ExportJob, ExportOptions};
-use orcestra_pipeline::{Pipeline, PipelineOptions, Validation};
+use orcestra_export::{ExportError, ExportFormat, ExportOptions};
 
 use crate::apply::StepOutcome;
 use crate::error::OperatorError;
@@ -21,20 +20,12 @@ impl Operator {
         let format = ExportFormat::from_name(format)
             .ok_or_else(|| OperatorError::UnknownExportFormat(format.to_owned()))?;
         let (episode, robot) = self.episode_and_robot()?;
-        let mut pipeline = Pipeline::new(self.scene.clone(), PipelineOptions::default())?;
-        let proposal = pipeline.propose_episode(&episode, Some(&robot.id))?;
-        let validated = match pipeline.validate(proposal) {
-            Validation::Valid(v) => v,
-            Validation::Invalid(r) => {
-                let reasons: Vec<String> = r.report().reasons().map(ToString::to_string).collect();
-                return Err(OperatorError::ExportRejected {
-                    robot: robot.id.clone(),
-                    reasons: reasons.join("; "),
-                });
-            }
-        };
-        // The button is the operator's confirmation of this validated replay.
-        let confirmed = pipeline.confirm(validated);
+        let (stem, dir) = orcestra_export::stem_and_dir(path).ok_or_else(|| {
+            OperatorError::Export(ExportError::InvalidOption(format!(
+                "{} names no file",
+                path.display()
+            )))
+        })?;
         // The provenance hashes the episode file it was loaded from; an episode not saved
         // yet, its document as it would be saved.
         let bytes = match (&self.loaded_episode, &self.loaded_episode_bytes) {
@@ -46,19 +37,26 @@ impl Operator {
                 })?
                 .into_bytes(),
         };
-        let job = ExportJob::from_confirmed(&confirmed, &episode, &bytes, &robot.world_from_base)
-            .map_err(OperatorError::Export)?;
-        let stem = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .filter(|s| !s.is_empty())
-            .unwrap_or("episode");
-        let export = orcestra_export::export(&job, &ExportOptions::new(format), stem)
-            .map_err(OperatorError::Export)?;
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
+        // The button is the operator's confirmation of this validated replay.
+        let job = match orcestra_export::confirm_episode(
+            self.scene.clone(),
+            &episode,
+            &bytes,
+            Some(&robot.id),
+        )
+        .map_err(OperatorError::Export)?
+        {
+            Ok(job) => job,
+            Err(report) => {
+                let reasons: Vec<String> = report.reasons().map(ToString::to_string).collect();
+                return Err(OperatorError::ExportRejected {
+                    robot: robot.id.clone(),
+                    reasons: reasons.join("; "),
+                });
+            }
         };
+        let export = orcestra_export::export(&job, &ExportOptions::new(format), &stem)
+            .map_err(OperatorError::Export)?;
         let files = orcestra_export::write_export(&dir, &export).map_err(OperatorError::Export)?;
         let s = &export.summary;
         self.say(

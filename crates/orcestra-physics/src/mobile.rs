@@ -40,11 +40,8 @@ pub const SKID_TRACK_FACTOR: f64 = 1.9;
 /// Braked settling time after the last route point, s.
 pub const ROUTE_SETTLE_S: f64 = 0.3;
 
-/// Wraps an angle into (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if w <= -PI { w + 2.0 * PI } else { w }
-}
+/// Wraps an angle into (−π, π] (kinematics owns it).
+pub use orcestra_kinematics::mobile::wrap_angle;
 
 /// The floor pose `(x, y, yaw)` of a 3-D pose (yaw of its x axis projected on the floor).
 pub fn planar(world_from_base: &Isometry3<f64>) -> PlanarPose {

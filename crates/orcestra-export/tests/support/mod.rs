@@ -24,15 +24,9 @@ pub fn example(name: &str) -> (Episode, Vec<u8>) {
 
 /// The export job of `episode` validated and confirmed where its robot stands in `scene`.
 pub fn job_in(scene: Scene, episode: &Episode, bytes: &[u8]) -> ExportJob {
-    let world_from_base = scene.robot(&episode.robot_id).unwrap().world_from_base;
-    let mut pipeline = Pipeline::new(scene, PipelineOptions::default()).unwrap();
-    let proposal = pipeline.propose_episode(episode, None).unwrap();
-    let validated = match pipeline.validate(proposal) {
-        Validation::Valid(v) => v,
-        Validation::Invalid(r) => panic!("{} rejected: {:?}", episode.name, r.report()),
-    };
-    let confirmed = pipeline.confirm(validated);
-    ExportJob::from_confirmed(&confirmed, episode, bytes, &world_from_base).unwrap()
+    orcestra_export::confirm_episode(scene, episode, bytes, None)
+        .unwrap()
+        .unwrap_or_else(|report| panic!("{} rejected: {report:?}", episode.name))
 }
 
 /// The export job of an example episode in the default scene.
