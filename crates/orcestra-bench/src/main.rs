@@ -12,6 +12,7 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+mod export;
 mod gateway;
 mod grounding;
 mod ik;
@@ -45,6 +46,9 @@ enum Command {
     Render(render::Args),
     /// One joint-jog and one TCP-jog step through the operator API on the default scene.
     Jog(jog::Args),
+    /// Controller exports of the example episodes: validate-and-confirm and per-format
+    /// export times, sizes.
+    Export(export::Args),
     /// Joint-space planning: valid plans between random target pairs, UR3 and KR 600.
     Planning(planning::Args),
     /// The headset's frame budget: CPU time to prepare and record one stereo frame.
@@ -61,6 +65,7 @@ fn main() -> Result<()> {
         Command::Render(args) => render::run(&args),
         Command::Jog(args) => jog::run(&args),
         Command::Planning(args) => planning::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Xr(args) => xr::run(&args),
     }
 }
